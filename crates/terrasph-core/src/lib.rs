@@ -1,0 +1,22 @@
+//! terrasph-core: the numerics of terrasph as plain functions on plain data, no ECS.
+//!
+//! Everything spatial is generic over [`Vector`] (2D plane strain and 3D from one source).
+#![warn(missing_docs)]
+
+pub mod artificial_viscosity;
+pub mod eos;
+pub mod grid;
+pub mod kernel;
+pub mod repulsive_wall;
+pub mod tensor;
+pub mod timestep;
+pub mod vector;
+
+pub use artificial_viscosity::ArtificialViscosity;
+pub use eos::{SoundSpeedLimit, SoundSpeedRule, Tait};
+pub use grid::{CellGrid, GridError, GridSpec, PeriodicAxis};
+pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
+pub use repulsive_wall::RepulsiveWall;
+pub use tensor::SymTensor;
+pub use timestep::{StepBound, StepLimit, particle_bound};
+pub use vector::Vector;
