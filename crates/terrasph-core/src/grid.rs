@@ -279,9 +279,8 @@ mod tests {
     use glam::DVec2;
 
     fn brute(pos: &[DVec2], i: usize, r: f64, grid: &CellGrid<DVec2>) -> Vec<usize> {
-        let mut v: Vec<usize> = (0..pos.len())
-            .filter(|&j| grid.min_image(pos[i] - pos[j]).length() < r)
-            .collect();
+        let mut v: Vec<usize> =
+            (0..pos.len()).filter(|&j| grid.min_image(pos[i] - pos[j]).length() < r).collect();
         v.sort();
         v
     }
@@ -328,7 +327,8 @@ mod tests {
     fn order_depends_on_ids_not_on_input_order() {
         let pos = pseudo_random(300, 3);
         let ids: Vec<u64> = (100..400).collect();
-        let spec = GridSpec { min: DVec2::ZERO, max: DVec2::new(1.0, 0.5), periodic: [None; 3], support: 0.05 };
+        let spec =
+            GridSpec { min: DVec2::ZERO, max: DVec2::new(1.0, 0.5), periodic: [None; 3], support: 0.05 };
         let mut g = CellGrid::new(&spec).unwrap();
         let mut o1 = Vec::new();
         g.sort(&pos, &ids, &mut o1);

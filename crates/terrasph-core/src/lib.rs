@@ -4,6 +4,7 @@
 #![warn(missing_docs)]
 
 pub mod artificial_viscosity;
+pub mod constitutive;
 pub mod eos;
 pub mod grid;
 pub mod kernel;

@@ -53,7 +53,9 @@ impl SymTensor {
     /// Double contraction a : b.
     #[inline]
     pub fn ddot(&self, o: &Self) -> f64 {
-        self.xx * o.xx + self.yy * o.yy + self.zz * o.zz
+        self.xx * o.xx
+            + self.yy * o.yy
+            + self.zz * o.zz
             + 2.0 * (self.xy * o.xy + self.yz * o.yz + self.xz * o.xz)
     }
     /// Second invariant of the deviator, J2 = ½ s:s.

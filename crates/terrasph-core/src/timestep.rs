@@ -46,7 +46,16 @@ impl StepBound {
 /// Δt bound of one particle: CFL (Eq. 48) with Monaghan's artificial-viscosity correction,
 /// force (Eq. 49) and viscous (Eq. 50) criteria. Units: h [m], c [m/s], |a| [m/s²], ν [m²/s].
 #[inline]
-pub fn particle_bound(cfl: f64, h: f64, c: f64, alpha: f64, beta: f64, max_phi: f64, accel: f64, nu: f64) -> StepBound {
+pub fn particle_bound(
+    cfl: f64,
+    h: f64,
+    c: f64,
+    alpha: f64,
+    beta: f64,
+    max_phi: f64,
+    accel: f64,
+    nu: f64,
+) -> StepBound {
     let mut b = StepBound::NONE.with(cfl * h / (c + 0.6 * (alpha * c + beta * max_phi)), StepLimit::Cfl);
     if accel > 0.0 {
         b = b.with(cfl * (h / accel).sqrt(), StepLimit::Force);

@@ -1,0 +1,28 @@
+//! Output for terrasph: particle frames as VTK XML (`.vtu` + `series.pvd`)
+//! and CSV, probe time series, and atomic JSON/file writes.
+//!
+//! The usual entry point is [`OutputDir`]: create it once per run, then call
+//! [`OutputDir::write_frame`] for every snapshot. Every file that is rewritten
+//! is written atomically (see [`atomic_write`]), so a crash never leaves a
+//! truncated frame, `series.pvd` or `frames.csv` behind.
+//!
+//! Units are SI throughout (m, s, kg, Pa).
+#![warn(missing_docs)]
+
+mod atomic;
+mod csv_frame;
+mod error;
+mod frame;
+mod output_dir;
+mod pvd;
+mod series;
+mod vtu;
+
+pub use atomic::{atomic_write, write_json};
+pub use csv_frame::{csv_columns, read_csv_frame, write_csv_frame};
+pub use error::OutputError;
+pub use frame::{Field, FieldData, Frame};
+pub use output_dir::{Formats, OutputDir};
+pub use pvd::{read_pvd, write_pvd};
+pub use series::CsvSeries;
+pub use vtu::{read_vtu_points, write_vtu};

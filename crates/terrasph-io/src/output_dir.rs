@@ -1,0 +1,192 @@
+//! The run's output folder: frames in `vtu/` and `csv/`, `series.pvd`
+//! and the `frames.csv` index.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::io;
+use std::path::{Path, PathBuf};
+
+use crate::csv_frame::Num;
+use crate::{Frame, OutputError, atomic_write, write_csv_frame, write_pvd, write_vtu};
+
+/// Which per-frame formats to write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Formats {
+    /// Write `vtu/frame_NNNNNN.vtu` and `series.pvd`.
+    pub vtu: bool,
+    /// Write `csv/frame_NNNNNN.csv`.
+    pub csv: bool,
+}
+
+impl Default for Formats {
+    /// Both formats.
+    fn default() -> Self {
+        Formats { vtu: true, csv: true }
+    }
+}
+
+/// One row of `frames.csv`.
+#[derive(Debug, Clone)]
+struct FrameRow {
+    index: usize,
+    step: u64,
+    time: f64,
+    vtu: String,
+    csv: String,
+}
+
+/// An output folder for one run.
+///
+/// Layout: `vtu/frame_000012.vtu`, `csv/frame_000012.csv`, `series.pvd`
+/// (ParaView collection of the VTU frames) and `frames.csv`
+/// (`frame,step,t,vtu,csv`, t in seconds, one row per frame written).
+#[derive(Debug)]
+pub struct OutputDir {
+    root: PathBuf,
+    formats: Formats,
+    rows: Vec<FrameRow>,
+}
+
+const INDEX: &str = "frames.csv";
+const PVD: &str = "series.pvd";
+const PROBE: &str = ".terrasph-write-probe";
+
+/// `true` for `frame_<digits>.<ext>` and `frame_<digits>.<ext>.tmp`.
+fn is_frame_file(name: &str, ext: &str) -> bool {
+    let name = name.strip_suffix(".tmp").unwrap_or(name);
+    name.strip_prefix("frame_")
+        .and_then(|s| s.strip_suffix(ext))
+        .and_then(|s| s.strip_suffix('.'))
+        .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+}
+
+fn remove_file(path: &Path) -> Result<(), OutputError> {
+    match fs::remove_file(path) {
+        Err(e) if e.kind() != io::ErrorKind::NotFound => {
+            Err(OutputError::Remove { path: path.to_path_buf(), error: e })
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Removes this crate's frame files from `dir` (nothing else), then `dir`
+/// itself if it is left empty.
+fn clear_frames(dir: &Path, ext: &str) -> Result<(), OutputError> {
+    let entries = match fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
+        Err(error) => {
+            return Err(OutputError::Read { path: dir.to_path_buf(), error });
+        }
+    };
+    for entry in entries {
+        let entry = entry.map_err(|error| OutputError::Read { path: dir.to_path_buf(), error })?;
+        let is_file = entry.file_type().is_ok_and(|t| t.is_file());
+        if is_file && entry.file_name().to_str().is_some_and(|n| is_frame_file(n, ext)) {
+            remove_file(&entry.path())?;
+        }
+    }
+    let _ = fs::remove_dir(dir); // fails (harmlessly) if anything else is left
+    Ok(())
+}
+
+impl OutputDir {
+    /// Creates the output folder `path` (with parents), checks that it is
+    /// writable, and creates `vtu/` and/or `csv/` as selected by `formats`.
+    ///
+    /// If `path` holds an earlier run (a `frames.csv` or `series.pvd`),
+    /// its frame files are removed first — `frames.csv`, `series.pvd`,
+    /// `vtu/frame_*.vtu`, `csv/frame_*.csv` — so runs never mix. Nothing
+    /// else in the folder is touched.
+    pub fn create(path: &Path, formats: Formats) -> Result<OutputDir, OutputError> {
+        let mkdir = |p: &Path| {
+            fs::create_dir_all(p).map_err(|error| OutputError::CreateDir { path: p.to_path_buf(), error })
+        };
+        mkdir(path)?;
+        let probe = path.join(PROBE);
+        fs::write(&probe, b"probe")
+            .and_then(|()| fs::remove_file(&probe))
+            .map_err(|error| OutputError::NotWritable { path: path.to_path_buf(), error })?;
+
+        if path.join(INDEX).is_file() || path.join(PVD).is_file() {
+            for name in [INDEX, PVD, "frames.csv.tmp", "series.pvd.tmp"] {
+                remove_file(&path.join(name))?;
+            }
+            clear_frames(&path.join("vtu"), "vtu")?;
+            clear_frames(&path.join("csv"), "csv")?;
+        }
+        if formats.vtu {
+            mkdir(&path.join("vtu"))?;
+        }
+        if formats.csv {
+            mkdir(&path.join("csv"))?;
+        }
+        Ok(OutputDir { root: path.to_path_buf(), formats, rows: Vec::new() })
+    }
+
+    /// Writes one frame: `vtu/frame_NNNNNN.vtu` and/or
+    /// `csv/frame_NNNNNN.csv` (NNNNNN = `frame.index`), then rewrites
+    /// `series.pvd` and `frames.csv`. All writes are atomic. Writing the
+    /// same index again replaces that frame's entry.
+    pub fn write_frame(&mut self, frame: &Frame) -> Result<(), OutputError> {
+        let name = format!("frame_{:06}", frame.index);
+        let mut row = FrameRow {
+            index: frame.index,
+            step: frame.step,
+            time: frame.time,
+            vtu: String::new(),
+            csv: String::new(),
+        };
+        if self.formats.vtu {
+            row.vtu = format!("vtu/{name}.vtu");
+            write_vtu(&self.root.join(&row.vtu), frame)?;
+        }
+        if self.formats.csv {
+            row.csv = format!("csv/{name}.csv");
+            write_csv_frame(&self.root.join(&row.csv), frame)?;
+        }
+        match self.rows.iter_mut().find(|r| r.index == frame.index) {
+            Some(r) => *r = row,
+            None => self.rows.push(row),
+        }
+        if self.formats.vtu {
+            let entries: Vec<(f64, String)> = self.rows.iter().map(|r| (r.time, r.vtu.clone())).collect();
+            write_pvd(&self.root.join(PVD), &entries)?;
+        }
+        let mut index = String::from("frame,step,t,vtu,csv\n");
+        for r in &self.rows {
+            let _ = writeln!(index, "{},{},{},{},{}", r.index, r.step, Num(r.time), r.vtu, r.csv);
+        }
+        atomic_write(&self.root.join(INDEX), index.as_bytes())
+    }
+
+    /// The output folder.
+    pub fn path(&self) -> &Path {
+        &self.root
+    }
+
+    /// The selected formats.
+    pub fn formats(&self) -> Formats {
+        self.formats
+    }
+
+    /// Number of frames written (rows in `frames.csv`).
+    pub fn frame_count(&self) -> usize {
+        self.rows.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_frame_file;
+
+    #[test]
+    fn frame_file_names() {
+        assert!(is_frame_file("frame_000012.vtu", "vtu"));
+        assert!(is_frame_file("frame_1234567.vtu.tmp", "vtu"));
+        assert!(!is_frame_file("frame_.vtu", "vtu"));
+        assert!(!is_frame_file("frame_0001.csv", "vtu"));
+        assert!(!is_frame_file("frame_00a1.vtu", "vtu"));
+        assert!(!is_frame_file("my_frame_0001.vtu", "vtu"));
+    }
+}
