@@ -1,0 +1,148 @@
+//! Scenario file → [`Scene`] (2D, plane strain).
+//!
+//! Walls: `Particles` walls get `layers` rows of wall particles behind the wall line, on the
+//! side away from the bodies; `Repulsive` walls get a ghost line dx/2 behind the wall line, so
+//! the first row of particles starts r₀ = dx from it (PHYSICS.md, Solid boundary).
+
+use crate::probes::{Probe, ProbeKind};
+use crate::scene::{MaterialSpec, ParticleSpec, ParticleWallSpec, RepulsiveWallSpec, Scene, WaterSpec};
+use crate::walls::geometry::{fluid_sides, wall_particles};
+use crate::water::ViscosityModel;
+use crate::{BuildError, DensityMode};
+use glam::DVec2;
+use terrasph_core::{KernelKind, PeriodicAxis};
+use terrasph_scenario as sc;
+
+fn v(p: (f64, f64)) -> DVec2 {
+    DVec2::new(p.0, p.1)
+}
+
+/// Convert a validated scenario into a scene.
+pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError> {
+    let dx = s.resolution.dx;
+    let mut scene = Scene::<DVec2>::new(&s.name, dx);
+    scene.h_over_dx = s.resolution.h_over_dx;
+    scene.kernel = match s.numerics.kernel {
+        sc::KernelKind::CubicSpline => KernelKind::CubicSpline,
+        sc::KernelKind::WendlandC2 => KernelKind::WendlandC2,
+    };
+    scene.density = match s.numerics.density {
+        sc::DensityMode::Continuity => DensityMode::Continuity,
+        sc::DensityMode::Summation => DensityMode::Summation,
+    };
+    scene.gravity = v(s.gravity);
+    scene.cfl = s.time.cfl;
+    scene.dt_max = s.time.dt_max;
+    scene.dt_fixed = s.time.dt_fixed;
+    scene.end_time = s.time.end;
+    scene.max_steps = s.time.max_steps;
+    scene.domain = s.domain.as_ref().map(|d| (v(d.min), v(d.max)));
+    scene.periodic = [
+        s.periodic.x.map(|(min, max)| PeriodicAxis { min, max }),
+        s.periodic.y.map(|(min, max)| PeriodicAxis { min, max }),
+        None,
+    ];
+    // Materials, in the file's (sorted) order.
+    let mut index = std::collections::BTreeMap::new();
+    for (name, m) in &s.materials {
+        let spec = match m {
+            sc::Material::Water(w) => MaterialSpec::Water(WaterSpec {
+                density: w.density,
+                viscosity: w.viscosity,
+                viscosity_model: match w.viscosity_model {
+                    sc::ViscosityModel::Newtonian => ViscosityModel::Newtonian,
+                    sc::ViscosityModel::Morris => ViscosityModel::Morris,
+                },
+                sound_speed: match w.sound_speed {
+                    sc::SoundSpeed::Auto => None,
+                    sc::SoundSpeed::Fixed(c) => Some(c),
+                },
+                typical_speed: w.typical_speed,
+                tait_gamma: w.tait_gamma,
+                alpha: w.alpha,
+                beta: w.beta,
+            }),
+            sc::Material::Soil(_) => {
+                return Err(BuildError::Invalid(format!(
+                    "materials.{name}: soil materials are not supported by this build yet (soil plugin pending)"
+                )));
+            }
+        };
+        index.insert(name.clone(), scene.add_material(name, spec));
+    }
+    // Bodies.
+    let up = crate::scene::up_axis(scene.gravity);
+    for (b, body) in s.bodies.iter().enumerate() {
+        let m = *index
+            .get(&body.material)
+            .ok_or_else(|| BuildError::Invalid(format!("bodies[{b}].material: unknown material")))?;
+        let (lo, hi) = sc::shape_bounds(&body.shape);
+        let top = [(lo.0, lo.1), (hi.0, lo.1), (lo.0, hi.1), (hi.0, hi.1)]
+            .into_iter()
+            .map(|c| v(c).dot(up))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let top = match &body.shape {
+            sc::Shape::Polygon { points } => {
+                points.iter().map(|&p| v(p).dot(up)).fold(f64::NEG_INFINITY, f64::max)
+            }
+            sc::Shape::Rectangle { .. } => top,
+        };
+        let surface = body.hydrostatic.then_some(top);
+        for p in sc::fill_shape(&body.shape, dx) {
+            scene.particles.push(ParticleSpec { material: m, x: v(p), v: v(body.velocity), surface });
+        }
+    }
+    // Walls: particle walls first, then repulsive ones (the order wall-force probes index).
+    let body_points: Vec<DVec2> = scene.particles.iter().map(|p| p.x).collect();
+    let mut wall_index = std::collections::HashMap::new();
+    let mut repulsive = Vec::new();
+    for (w, wall) in s.walls.iter().enumerate() {
+        let poly: Vec<DVec2> = wall.points.iter().map(|&p| v(p)).collect();
+        let name = if wall.name.is_empty() { format!("wall{w}") } else { wall.name.clone() };
+        match wall.model {
+            sc::WallModel::Particles { layers, no_slip } => {
+                let sides = fluid_sides(&poly, &body_points, (layers as f64 + 2.0) * dx);
+                wall_index.insert(name.clone(), scene.particle_walls.len());
+                scene.particle_walls.push(ParticleWallSpec {
+                    name,
+                    points: wall_particles(&poly, &sides, dx, layers),
+                    no_slip,
+                });
+            }
+            sc::WallModel::Repulsive { strength } => {
+                let sides = fluid_sides(&poly, &body_points, 2.0 * dx);
+                let segments = poly
+                    .windows(2)
+                    .zip(&sides)
+                    .map(|(p, side)| {
+                        let t = (p[1] - p[0]).normalize();
+                        let n_fluid = DVec2::new(-t.y, t.x) * *side;
+                        (p[0] - n_fluid * (0.5 * dx), p[1] - n_fluid * (0.5 * dx))
+                    })
+                    .collect();
+                repulsive.push((name, RepulsiveWallSpec { name: String::new(), segments, strength }));
+            }
+        }
+    }
+    for (name, mut spec) in repulsive {
+        wall_index.insert(name.clone(), scene.particle_walls.len() + scene.repulsive_walls.len());
+        spec.name = name;
+        scene.repulsive_walls.push(spec);
+    }
+    for p in &s.probes {
+        let (name, kind) = match p {
+            sc::Probe::Pressure { name, at } => (name, ProbeKind::Pressure(v(*at))),
+            sc::Probe::Velocity { name, at } => (name, ProbeKind::Velocity(v(*at))),
+            sc::Probe::WaterLevel { name, x } => (name, ProbeKind::WaterLevel(*x)),
+            sc::Probe::Front { name, origin } => (name, ProbeKind::Front(*origin)),
+            sc::Probe::WallForce { name, wall } => {
+                let i = *wall_index
+                    .get(wall)
+                    .ok_or_else(|| BuildError::Invalid(format!("probe {name}: no wall named `{wall}`")))?;
+                (name, ProbeKind::WallForce(i))
+            }
+        };
+        scene.probes.push(Probe { name: name.clone(), kind });
+    }
+    Ok(scene)
+}

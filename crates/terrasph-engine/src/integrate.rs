@@ -1,0 +1,169 @@
+//! Stage [`crate::SphSet::Integrate`]: the time step (Eqs. 48–50) and the leap-frog
+//! (Eqs. 44–47, written out in PHYSICS.md), then the clock and the watchdog.
+//!
+//! With Δt_{n−1} the previous step (0 before the first, which makes the general update
+//! reduce to the start-up half step):
+//!
+//! ```text
+//! v^{n+½} = v^{n−½} + ½(Δt_{n−1} + Δt_n) aⁿ      ρ^{n+½} likewise with Dρⁿ
+//! x^{n+1} = xⁿ + Δt_n v^{n+½}
+//! v^{n+1} ≈ v^{n+½} + ½Δt_n aⁿ                   (prediction for the next evaluation)
+//! ```
+
+use crate::cache::ParticleCache;
+use crate::components::*;
+use crate::config::{RunStatus, SimClock, SimConfig};
+use crate::materials::MaterialRegistry;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use terrasph_core::{StepBound, StepLimit, Vector, particle_bound};
+
+/// Largest step growth between two steps (keeps the variable-step leap-frog smooth).
+pub const MAX_GROWTH: f64 = 1.1;
+
+/// System: choose Δtⁿ from the rates just computed. Reads the cache (sound speed,
+/// acceleration, max φ), the materials (α, β, ν) and the config; writes `SimClock::dt`.
+pub fn choose_time_step<V: Vector>(
+    cache: Res<ParticleCache<V>>,
+    registry: Res<MaterialRegistry>,
+    config: Res<SimConfig<V>>,
+    mut clock: ResMut<SimClock>,
+) {
+    let bound = if let Some(dt) = config.dt_fixed {
+        StepBound { dt, limit: StepLimit::Fixed }
+    } else {
+        let mats = registry.entries();
+        let h = config.h;
+        let cfl = config.cfl;
+        let mut b = (0..cache.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .filter(|&i| !mats[cache.mat[i] as usize].boundary)
+            .map(|i| {
+                let m = &mats[cache.mat[i] as usize];
+                let r = &cache.rates[i];
+                particle_bound(
+                    cfl,
+                    h,
+                    cache.c[i],
+                    m.viscosity.alpha,
+                    m.viscosity.beta,
+                    r.max_phi,
+                    r.acc.length(),
+                    m.nu,
+                )
+            })
+            .reduce(|| StepBound::NONE, StepBound::min);
+        if let Some(max) = config.dt_max {
+            b = b.with(max, StepLimit::Max);
+        }
+        if clock.dt_prev > 0.0 && b.dt > MAX_GROWTH * clock.dt_prev {
+            b.dt = MAX_GROWTH * clock.dt_prev;
+        }
+        b
+    };
+    clock.dt = bound.dt;
+    clock.last_limit = Some(bound.limit);
+    if clock.dt_min.is_none_or(|(d, _)| bound.dt < d) {
+        clock.dt_min = Some((bound.dt, bound.limit));
+    }
+    if clock.dt_largest.is_none_or(|(d, _)| bound.dt > d) {
+        clock.dt_largest = Some((bound.dt, bound.limit));
+    }
+}
+
+/// System: the leap-frog update of every moving particle. Reads Acceleration, DensityRate,
+/// MaterialId and the clock; writes Position, Velocity, HalfVelocity, Density, HalfDensity.
+/// Boundary particles keep their position; their density comes from the boundary plugin.
+pub fn leapfrog<V: Vector>(
+    clock: Res<SimClock>,
+    registry: Res<MaterialRegistry>,
+    cache: Res<ParticleCache<V>>,
+    config: Res<SimConfig<V>>,
+    mut query: Query<(
+        &MaterialId,
+        &mut Position<V>,
+        &mut Velocity<V>,
+        &mut HalfVelocity<V>,
+        &mut Density,
+        &mut HalfDensity,
+        &Acceleration<V>,
+        &DensityRate,
+    )>,
+) {
+    let dt = clock.dt;
+    let kick = 0.5 * (clock.dt_prev + dt);
+    let mats = registry.entries();
+    let continuity = config.density == crate::config::DensityMode::Continuity;
+    for (m, mut x, mut v, mut vh, mut rho, mut rhoh, a, drho) in query.iter_mut() {
+        if mats[m.0 as usize].boundary {
+            continue;
+        }
+        vh.0 += a.0 * kick;
+        x.0 = cache.grid.wrap(x.0 + vh.0 * dt);
+        v.0 = vh.0 + a.0 * (0.5 * dt);
+        if continuity {
+            rhoh.0 += drho.0 * kick;
+            rho.0 = rhoh.0 + drho.0 * (0.5 * dt);
+        }
+    }
+}
+
+/// System: advance the clock after the leap-frog.
+pub fn advance_clock(mut clock: ResMut<SimClock>) {
+    clock.time += clock.dt;
+    clock.step += 1;
+    clock.dt_prev = clock.dt;
+}
+
+/// System: stop the run on non-finite state or particles leaving the domain.
+/// Reads ParticleId, Position, Velocity, Density; writes [`RunStatus`].
+pub fn watchdog<V: Vector>(
+    clock: Res<SimClock>,
+    config: Res<SimConfig<V>>,
+    mut status: ResMut<RunStatus>,
+    query: Query<(&ParticleId, &Position<V>, &Velocity<V>, &Density)>,
+) {
+    if *status != RunStatus::Running {
+        return;
+    }
+    if !clock.dt.is_finite() || clock.dt <= 0.0 {
+        *status = RunStatus::Failed(format!(
+            "step {}, t = {:.6} s: the time step is {} s (limited by {:?}); the scene is unstable",
+            clock.step, clock.time, clock.dt, clock.last_limit
+        ));
+        return;
+    }
+    let mut bad: Vec<(u64, String)> = Vec::new();
+    for (id, x, v, rho) in query.iter() {
+        let problem = if !x.0.is_finite_vec() || !v.0.is_finite_vec() || !rho.0.is_finite() {
+            Some(format!("non-finite state (x = {:?}, v = {:?}, rho = {})", x.0, v.0, rho.0))
+        } else if (0..V::DIM).any(|a| {
+            config.periodic[a].is_none()
+                && (x.0.get(a) < config.domain_min.get(a) || x.0.get(a) > config.domain_max.get(a))
+        }) {
+            Some(format!("left the domain at {:?}", x.0))
+        } else if rho.0 <= 0.0 {
+            Some(format!("density {} kg/m^3", rho.0))
+        } else {
+            None
+        };
+        if let Some(p) = problem {
+            bad.push((id.0, p));
+        }
+    }
+    if !bad.is_empty() {
+        bad.sort_by_key(|b| b.0);
+        let first = &bad[0];
+        *status = RunStatus::Failed(format!(
+            "step {}, t = {:.6} s: {} particle(s) failed; particle {} {}. Likely cause: the time step is too large for the stiffness or the resolution is too coarse (last dt = {:.3e} s, limited by {:?})",
+            clock.step,
+            clock.time,
+            bad.len(),
+            first.0,
+            first.1,
+            clock.dt,
+            clock.last_limit
+        ));
+    }
+}

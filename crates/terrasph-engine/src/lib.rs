@@ -1,0 +1,35 @@
+//! terrasph-engine: the SPH simulation on bevy_ecs.
+//!
+//! Particles are entities with one component per quantity ([`components`]); the SPH stages
+//! are system sets in a fixed order ([`sets`]); physics comes as plugins ([`plugin`],
+//! [`water`], [`walls`]). [`Scene`] describes a scene in code, [`from_scenario`] reads one
+//! from a scenario file, and [`Simulation`] drives the schedule.
+#![warn(missing_docs)]
+
+pub mod cache;
+pub mod components;
+pub mod config;
+pub mod density;
+pub mod from_scenario;
+pub mod integrate;
+pub mod materials;
+pub mod output;
+pub mod pair_forces;
+pub mod plugin;
+pub mod probes;
+pub mod scene;
+pub mod sets;
+pub mod simulation;
+pub mod walls;
+pub mod water;
+
+pub use cache::ParticleCache;
+pub use components::*;
+pub use config::{DensityMode, RunStatus, SimClock, SimConfig};
+pub use materials::{MaterialInfo, MaterialRegistry};
+pub use output::OutputPlan;
+pub use plugin::{CorePlugin, SphPlugin};
+pub use probes::{Probe, ProbeKind};
+pub use scene::{MaterialSpec, ParticleSpec, ParticleWallSpec, RepulsiveWallSpec, Scene, WaterSpec};
+pub use sets::{ForcesSet, SphSet, StressSet};
+pub use simulation::{BuildError, EndReason, SimError, Simulation, Summary};

@@ -1,0 +1,116 @@
+//! The core pair pass, stage [`crate::ForcesSet::Pairs`]: for every non-boundary particle,
+//! in one loop over its neighbours (same interaction group, or boundary):
+//! - continuity, Dρ_i/Dt = Σ_j m_j v_ij · ∇_i W_ij (Bui et al. 2007, Eq. 19) [kg/m³/s];
+//! - momentum, Dv_i/Dt = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j² − Π_ij δ) · ∇_i W_ij + g (Eq. 22 with
+//!   the artificial viscosity Π of Eqs. 38–40; σ = −p δ + s, Eq. 26) [m/s²];
+//! - optionally the laminar viscosity of Morris, Fox & Zhu (1997, Eq. 8),
+//!   Σ_j m_j (μ_i + μ_j) x_ij·∇_i W_ij / (ρ_i ρ_j (r_ij² + 0.01 h²)) v_ij.
+//!
+//! Reads the cache's positions, velocities, masses, densities, pressures, sound speeds and
+//! stresses; writes its `rates`. Each particle sums its own neighbours in the grid's fixed
+//! order, so the result is bit-identical for any number of threads.
+
+use crate::cache::{ParticleCache, Rates};
+use crate::config::SimConfig;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use terrasph_core::artificial_viscosity::EPS;
+use terrasph_core::{CubicSpline, Kernel, KernelKind, SymTensor, Vector, WendlandC2};
+
+/// Rayon granularity: particles per task.
+pub const MIN_CHUNK: usize = 256;
+
+/// System: run the pair pass with the scene's kernel.
+pub fn pair_forces<V: Vector>(mut cache: ResMut<ParticleCache<V>>, config: Res<SimConfig<V>>) {
+    match config.kernel {
+        KernelKind::CubicSpline => pair_pass(&mut cache, CubicSpline::new(config.h, V::DIM), config.gravity),
+        KernelKind::WendlandC2 => pair_pass(&mut cache, WendlandC2::new(config.h, V::DIM), config.gravity),
+    }
+}
+
+/// σ·∇W for σ = −p δ + s, in `V`'s space: −p ∇W + s·∇W.
+#[inline(always)]
+fn stress_dot<V: Vector>(s: &SymTensor, g: V) -> V {
+    V::from3(s.mul_vec3(g.to3()))
+}
+
+/// The pair pass over the whole cache with kernel `kernel` and body force `gravity`.
+pub fn pair_pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, gravity: V) {
+    let ParticleCache {
+        pos,
+        vel,
+        vel_visc,
+        mass,
+        rho,
+        p,
+        c,
+        stress,
+        rates,
+        materials,
+        has_stress,
+        grid,
+        mat,
+        ..
+    } = cache;
+    let (pos, vel, vel_visc, mass, rho, p, c, stress, materials, grid, mat) =
+        (&*pos, &*vel, &*vel_visc, &*mass, &*rho, &*p, &*c, &*stress, &*materials, &*grid, &*mat);
+    let has_stress = *has_stress;
+    let h = kernel.h();
+    let s2 = kernel.support() * kernel.support();
+    let eps_h2 = EPS * h * h;
+    let any_morris = materials.iter().any(|m| m.morris_mu > 0.0);
+    rates.par_iter_mut().with_min_len(MIN_CHUNK).enumerate().for_each(|(i, out)| {
+        let mi = materials[mat[i] as usize];
+        if mi.boundary {
+            *out = Rates::default();
+            return;
+        }
+        let (xi, vi, rhoi, ci) = (pos[i], vel[i], rho[i], c[i]);
+        let pi_r2 = p[i] / (rhoi * rhoi);
+        let si_r2 = stress[i] * (1.0 / (rhoi * rhoi));
+        let mut acc = V::ZERO;
+        let mut drho = 0.0;
+        let mut max_phi: f64 = 0.0;
+        grid.for_each_candidate(i, |j| {
+            let d = grid.min_image(xi - pos[j]);
+            let r2 = d.length_squared();
+            if r2 >= s2 || j == i {
+                return;
+            }
+            let mj = materials[mat[j] as usize];
+            if !(mj.boundary || mj.group == mi.group) {
+                return;
+            }
+            let r = r2.sqrt();
+            let grad = d * kernel.grad_factor(r);
+            let vij = vi - vel[j];
+            let m = mass[j];
+            // Eq. 19
+            drho += m * vij.dot(grad);
+            // Eq. 22, pressure part, and Eqs. 38–40
+            let rhoj = rho[j];
+            let vx = vij.dot(d);
+            let mut scalar = pi_r2 + p[j] / (rhoj * rhoj);
+            if vx < 0.0 {
+                let phi = h * vx / (r2 + eps_h2);
+                max_phi = max_phi.max(-phi);
+                let alpha = 0.5 * (mi.alpha + mj.alpha);
+                let beta = 0.5 * (mi.beta + mj.beta);
+                scalar += (-alpha * 0.5 * (ci + c[j]) * phi + beta * phi * phi) / (0.5 * (rhoi + rhoj));
+            }
+            acc -= grad * (m * scalar);
+            if has_stress {
+                let sj_r2 = stress[j] * (1.0 / (rhoj * rhoj));
+                acc += stress_dot(&(si_r2 + sj_r2), grad) * m;
+            }
+            if any_morris {
+                let mu = mi.morris_mu + mj.morris_mu;
+                if mu > 0.0 {
+                    let vv = vel_visc[i] - vel_visc[j];
+                    acc += vv * (m * mu * d.dot(grad) / (rhoi * rhoj * (r2 + eps_h2)));
+                }
+            }
+        });
+        *out = Rates { acc: acc + gravity, drho, max_phi };
+    });
+}

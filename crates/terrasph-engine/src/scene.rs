@@ -1,0 +1,212 @@
+//! A scene described in code: materials, particles, walls, settings. [`Scene::build`] turns
+//! it into a [`crate::Simulation`], choosing the plugins the scene needs.
+//! Scenario files are converted into a `Scene<DVec2>` by [`crate::from_scenario`].
+
+use crate::config::DensityMode;
+use crate::probes::Probe;
+use crate::water::ViscosityModel;
+use terrasph_core::{KernelKind, PeriodicAxis, Vector};
+
+/// Water material (Bui et al. 2007, section 2.2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct WaterSpec {
+    /// Reference density ρ₀ [kg/m³].
+    pub density: f64,
+    /// Dynamic viscosity μ [Pa·s].
+    pub viscosity: f64,
+    /// Viscosity discretisation.
+    pub viscosity_model: ViscosityModel,
+    /// Fixed reference sound speed [m/s]; None: the rule of PHYSICS.md.
+    pub sound_speed: Option<f64>,
+    /// Typical speed V_typ [m/s] for the rule; None: √(2 g H).
+    pub typical_speed: Option<f64>,
+    /// Tait exponent γ_T.
+    pub tait_gamma: f64,
+    /// Artificial viscosity α (Eq. 38).
+    pub alpha: f64,
+    /// Artificial viscosity β (Eq. 38).
+    pub beta: f64,
+}
+
+impl Default for WaterSpec {
+    fn default() -> Self {
+        WaterSpec {
+            density: 1000.0,
+            viscosity: 0.0,
+            viscosity_model: ViscosityModel::Newtonian,
+            sound_speed: None,
+            typical_speed: None,
+            tait_gamma: 7.0,
+            alpha: 0.01,
+            beta: 0.0,
+        }
+    }
+}
+
+/// A material of the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MaterialSpec {
+    /// Weakly compressible water.
+    Water(WaterSpec),
+}
+
+/// One particle to spawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParticleSpec<V: Vector> {
+    /// Index into `Scene::materials`.
+    pub material: usize,
+    /// Position [m].
+    pub x: V,
+    /// Initial velocity [m/s].
+    pub v: V,
+    /// Start from the hydrostatic density below a free surface at this height (measured
+    /// along −g) [m]; None: reference density.
+    pub surface: Option<f64>,
+}
+
+/// A wall made of fixed particles (Adami et al. 2012).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParticleWallSpec<V: Vector> {
+    /// Name (for the wall-force probe).
+    pub name: String,
+    /// Particle positions [m].
+    pub points: Vec<V>,
+    /// No-slip (else free slip).
+    pub no_slip: bool,
+}
+
+/// A repulsive ghost line (Eq. 43), segment by segment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RepulsiveWallSpec<V: Vector> {
+    /// Name (for the wall-force probe).
+    pub name: String,
+    /// Ghost-line segments (a, b) [m].
+    pub segments: Vec<(V, V)>,
+    /// Strength D [m²/s²]; None: max(V², 5 g H) (PHYSICS.md Fix).
+    pub strength: Option<f64>,
+}
+
+/// Everything a simulation needs.
+#[derive(Clone, Debug)]
+pub struct Scene<V: Vector> {
+    /// Scene name.
+    pub name: String,
+    /// Particle spacing dx [m].
+    pub dx: f64,
+    /// h / dx [-].
+    pub h_over_dx: f64,
+    /// Kernel.
+    pub kernel: KernelKind,
+    /// Density by continuity or summation.
+    pub density: DensityMode,
+    /// Gravity [m/s²].
+    pub gravity: V,
+    /// Courant factor [-].
+    pub cfl: f64,
+    /// Largest step [s].
+    pub dt_max: Option<f64>,
+    /// Forced step [s].
+    pub dt_fixed: Option<f64>,
+    /// End time [s].
+    pub end_time: f64,
+    /// Step limit.
+    pub max_steps: Option<u64>,
+    /// Domain box [m]; None: the particles' bounding box grown by 10 % and 4h.
+    pub domain: Option<(V, V)>,
+    /// Periodic axes.
+    pub periodic: [Option<PeriodicAxis>; 3],
+    /// Materials.
+    pub materials: Vec<(String, MaterialSpec)>,
+    /// Particles of the bodies.
+    pub particles: Vec<ParticleSpec<V>>,
+    /// Particle walls.
+    pub particle_walls: Vec<ParticleWallSpec<V>>,
+    /// Repulsive walls.
+    pub repulsive_walls: Vec<RepulsiveWallSpec<V>>,
+    /// Probes (wall force probes refer to walls by index: particle walls first, then
+    /// repulsive walls, in order).
+    pub probes: Vec<Probe<V>>,
+}
+
+impl<V: Vector> Scene<V> {
+    /// An empty scene with spacing `dx`: cubic spline, h = 1.3 dx, continuity, g = 9.81 m/s²
+    /// along −y, CFL 0.25, end at 1 s.
+    pub fn new(name: &str, dx: f64) -> Self {
+        let mut g = V::ZERO;
+        g.set(1, -9.81);
+        Scene {
+            name: name.to_string(),
+            dx,
+            h_over_dx: 1.3,
+            kernel: KernelKind::CubicSpline,
+            density: DensityMode::Continuity,
+            gravity: g,
+            cfl: 0.25,
+            dt_max: None,
+            dt_fixed: None,
+            end_time: 1.0,
+            max_steps: None,
+            domain: None,
+            periodic: [None; 3],
+            materials: Vec::new(),
+            particles: Vec::new(),
+            particle_walls: Vec::new(),
+            repulsive_walls: Vec::new(),
+            probes: Vec::new(),
+        }
+    }
+
+    /// Add a material; returns its index.
+    pub fn add_material(&mut self, name: &str, spec: MaterialSpec) -> usize {
+        self.materials.push((name.to_string(), spec));
+        self.materials.len() - 1
+    }
+
+    /// Fill the box [min, max] with particles of `material` on the lattice
+    /// min + (i + ½) dx, optionally hydrostatic below the box's top.
+    pub fn add_box(&mut self, material: usize, min: V, max: V, velocity: V, hydrostatic: bool) {
+        let mut counts = [1usize; 3];
+        for a in 0..V::DIM {
+            counts[a] = ((max.get(a) - min.get(a)) / self.dx + 1e-9).floor() as usize;
+        }
+        let up = up_axis(self.gravity);
+        let surface = hydrostatic.then(|| self.box_top(min, max, up));
+        for k in 0..counts[2] {
+            for j in 0..counts[1] {
+                for i in 0..counts[0] {
+                    let mut x = min;
+                    for (a, c) in [i, j, k].into_iter().enumerate().take(V::DIM) {
+                        x.set(a, min.get(a) + (c as f64 + 0.5) * self.dx);
+                    }
+                    self.particles.push(ParticleSpec { material, x, v: velocity, surface });
+                }
+            }
+        }
+    }
+
+    fn box_top(&self, min: V, max: V, up: V) -> f64 {
+        // highest corner along "up"
+        let mut top = f64::NEG_INFINITY;
+        for corner in 0..(1 << V::DIM) {
+            let mut c = min;
+            for a in 0..V::DIM {
+                if corner & (1 << a) != 0 {
+                    c.set(a, max.get(a));
+                }
+            }
+            top = top.max(c.dot(up));
+        }
+        top
+    }
+
+    /// The smoothing length h [m].
+    pub fn h(&self) -> f64 {
+        self.h_over_dx * self.dx
+    }
+}
+
+/// Unit vector against gravity (y when there is none).
+pub fn up_axis<V: Vector>(g: V) -> V {
+    let n = g.length();
+    if n > 0.0 { -g / n } else { V::axis(1) }
+}

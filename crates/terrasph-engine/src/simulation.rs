@@ -1,0 +1,595 @@
+//! The driver: a `World` with the particles and a `Schedule` with the stages, built from a
+//! [`Scene`]. Runs in a bare bevy_ecs program; the user may also drive `world` and
+//! `schedule` directly. The physics schedule uses the single-threaded executor: the
+//! parallelism is rayon inside the systems (DESIGN.md).
+
+use crate::cache::ParticleCache;
+use crate::components::*;
+use crate::config::{RunStatus, SimClock, SimConfig};
+use crate::materials::{MaterialInfo, MaterialRegistry};
+use crate::output::{OutputPlan, OutputState, probe_columns};
+use crate::plugin::{CorePlugin, SphPlugin, system_names};
+use crate::probes::{ProbeKind, ProbeSet};
+use crate::scene::{MaterialSpec, Scene, up_axis};
+use crate::walls::{RepulsiveSegment, RepulsiveWalls, WallParticleModel, WallPlugin};
+use crate::water::{WaterMaterials, WaterParams, WaterPlugin};
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::SingleThreadedExecutor;
+use serde::Serialize;
+use terrasph_core::{
+    ArtificialViscosity, RepulsiveWall, SoundSpeedLimit, SoundSpeedRule, StepLimit, Tait, Vector,
+};
+use terrasph_io::{CsvSeries, OutputDir};
+
+/// Errors building a simulation.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum BuildError {
+    /// The scene has no particles.
+    #[error("the scene has no particles")]
+    Empty,
+    /// Inconsistent scene.
+    #[error("{0}")]
+    Invalid(String),
+    /// The domain cannot be gridded.
+    #[error("neighbour grid: {0}")]
+    Grid(#[from] terrasph_core::GridError),
+}
+
+/// Errors while running.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// The watchdog or the output stopped the run.
+    #[error("{0}")]
+    Failed(String),
+    /// Writing output failed.
+    #[error(transparent)]
+    Output(#[from] terrasph_io::OutputError),
+}
+
+/// The parameters a run actually used, per material.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct MaterialReport {
+    /// Material name.
+    pub name: String,
+    /// Phase.
+    pub phase: String,
+    /// Reference density [kg/m³].
+    pub rho0: f64,
+    /// Reference sound speed c₀ [m/s].
+    pub c0: f64,
+    /// Tait stiffness B [Pa] (water).
+    pub b: Option<f64>,
+    /// Which term of the sound-speed rule set c₀.
+    pub c0_from: Option<SoundSpeedLimit>,
+    /// Artificial viscosity α, β.
+    pub alpha: f64,
+    /// β.
+    pub beta: f64,
+    /// Dynamic viscosity [Pa s].
+    pub viscosity: Option<f64>,
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub enum EndReason {
+    /// Reached `time.end`.
+    EndTime,
+    /// Reached `time.max_steps`.
+    MaxSteps,
+    /// Stopped by a failure; the message says why.
+    Failed(String),
+    /// Interrupted by the user.
+    Interrupted,
+}
+
+/// A simulation: world, schedule, and the plugins it got.
+pub struct Simulation<V: Vector> {
+    /// The ECS world holding particles and resources.
+    pub world: World,
+    /// The physics schedule (one call = one step).
+    pub schedule: Schedule,
+    /// Names of the plugins the scene got.
+    pub plugins: Vec<&'static str>,
+    /// Parameters actually used, per material.
+    pub materials: Vec<MaterialReport>,
+    /// End time [s].
+    pub end_time: f64,
+    /// Step limit.
+    pub max_steps: Option<u64>,
+    /// Scene name.
+    pub name: String,
+    particle_count: usize,
+    _v: std::marker::PhantomData<V>,
+}
+
+impl<V: Vector> std::fmt::Debug for Simulation<V> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("name", &self.name)
+            .field("particles", &self.particle_count)
+            .field("plugins", &self.plugins)
+            .finish()
+    }
+}
+
+fn extent_along<V: Vector>(pts: impl Iterator<Item = V> + Clone, axis: V) -> f64 {
+    let (lo, hi) =
+        pts.map(|x| x.dot(axis)).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+    if hi >= lo { hi - lo } else { 0.0 }
+}
+
+impl<V: Vector> Scene<V> {
+    /// Build the world and the schedule. Only the plugins the scene needs are added:
+    /// water systems only with a water material, wall systems only with walls.
+    pub fn build(self) -> Result<Simulation<V>, BuildError> {
+        let scene = self;
+        if scene.particles.is_empty() {
+            return Err(BuildError::Empty);
+        }
+        if scene.particles.len() as u64 >= 1 << 36 {
+            return Err(BuildError::Invalid(format!(
+                "{} particles exceed the limit of 2^36",
+                scene.particles.len()
+            )));
+        }
+        let dim = V::DIM as i32;
+        let dx = scene.dx;
+        let h = scene.h();
+        let g = scene.gravity.length();
+        let up = up_axis(scene.gravity);
+        let mut world = World::new();
+        let mut registry = MaterialRegistry::default();
+        let mut water = WaterMaterials::default();
+        let mut reports = Vec::new();
+        let mut taits: Vec<Option<Tait>> = Vec::new();
+        // Deepest water over all water bodies, for the sound speed rule and wall strength.
+        let water_pts = || {
+            scene
+                .particles
+                .iter()
+                .filter(|p| matches!(scene.materials[p.material].1, MaterialSpec::Water(_)))
+                .map(|p| p.x)
+        };
+        let depth = if g > 0.0 { extent_along(water_pts(), up) + dx } else { 0.0 };
+        let mut max_typical: f64 = 0.0;
+        for (m, (name, spec)) in scene.materials.iter().enumerate() {
+            match spec {
+                MaterialSpec::Water(w) => {
+                    let pts = || scene.particles.iter().filter(|p| p.material == m).map(|p| p.x);
+                    let length = (0..V::DIM)
+                        .map(|a| extent_along(pts(), V::axis(a)) + dx)
+                        .fold(f64::INFINITY, f64::min);
+                    let mat_depth = if g > 0.0 { extent_along(pts(), up) + dx } else { 0.0 };
+                    let nu = w.viscosity / w.density;
+                    let (c0, from) = match w.sound_speed {
+                        Some(c) => (c, None),
+                        None => {
+                            let rule = SoundSpeedRule {
+                                typical_speed: w.typical_speed,
+                                depth: mat_depth,
+                                gravity: g,
+                                body_force: g,
+                                kinematic_viscosity: nu,
+                                length,
+                            };
+                            let (c, l) = rule.c0();
+                            (c, Some(l))
+                        }
+                    };
+                    max_typical = max_typical.max(w.typical_speed.unwrap_or(0.0));
+                    let tait = Tait::from_sound_speed(w.density, c0, w.tait_gamma);
+                    registry.add(MaterialInfo {
+                        name: name.clone(),
+                        phase: "water".into(),
+                        rho0: w.density,
+                        c0,
+                        viscosity: ArtificialViscosity { alpha: w.alpha, beta: w.beta },
+                        nu,
+                        group: 0,
+                        boundary: false,
+                    });
+                    water.by_material.push(Some(WaterParams {
+                        tait,
+                        mu: w.viscosity,
+                        model: w.viscosity_model,
+                    }));
+                    taits.push(Some(tait));
+                    reports.push(MaterialReport {
+                        name: name.clone(),
+                        phase: "water".into(),
+                        rho0: w.density,
+                        c0,
+                        b: Some(tait.b),
+                        c0_from: from,
+                        alpha: w.alpha,
+                        beta: w.beta,
+                        viscosity: Some(w.viscosity),
+                    });
+                }
+            }
+        }
+        let reference = water.reference();
+        // Wall material: mirrors the reference fluid.
+        let wall_material = if scene.particle_walls.is_empty() {
+            None
+        } else {
+            let Some(reference) = reference else {
+                return Err(BuildError::Invalid("wall particles need a water material to mirror".into()));
+            };
+            let fluid = registry.get(crate::MaterialId(0)).clone();
+            let no_slip = scene.particle_walls.iter().all(|w| w.no_slip);
+            if scene.particle_walls.iter().any(|w| w.no_slip != no_slip) {
+                return Err(BuildError::Invalid("all particle walls of a scene must share no_slip".into()));
+            }
+            world.insert_resource(WallParticleModel { tait: reference.tait, no_slip });
+            water.by_material.push(None);
+            Some(registry.add(MaterialInfo {
+                name: "wall".into(),
+                phase: "wall".into(),
+                rho0: reference.tait.rho0,
+                c0: reference.tait.c0(),
+                viscosity: fluid.viscosity,
+                nu: 0.0,
+                group: u8::MAX,
+                boundary: true,
+            }))
+        };
+        // Spawn: bodies first, then walls; ids in that order.
+        let mut next_id: u64 = 0;
+        let mut all_points: Vec<V> = Vec::with_capacity(scene.particles.len());
+        let mut bundles = Vec::with_capacity(scene.particles.len());
+        for p in &scene.particles {
+            let (rho0, tait) = match &scene.materials[p.material].1 {
+                MaterialSpec::Water(w) => (w.density, taits[p.material]),
+            };
+            let rho = match (p.surface, tait) {
+                (Some(top), Some(t)) => t.density(rho0 * g * (top - p.x.dot(up)).max(0.0)),
+                _ => rho0,
+            };
+            bundles.push(ParticleBundle::new(
+                next_id,
+                crate::MaterialId(p.material as u16),
+                p.x,
+                p.v,
+                rho0 * dx.powi(dim),
+                rho,
+            ));
+            all_points.push(p.x);
+            next_id += 1;
+        }
+        world.spawn_batch(bundles);
+        let mut wall_of_id = vec![u16::MAX; next_id as usize];
+        if let (Some(wm), Some(reference)) = (wall_material, reference) {
+            let rho0 = reference.tait.rho0;
+            for (wi, wall) in scene.particle_walls.iter().enumerate() {
+                let bundles: Vec<_> = wall
+                    .points
+                    .iter()
+                    .map(|&x| {
+                        all_points.push(x);
+                        wall_of_id.push(wi as u16);
+                        next_id += 1;
+                        ParticleBundle::new(next_id - 1, wm, x, V::ZERO, rho0 * dx.powi(dim), rho0)
+                    })
+                    .collect();
+                world.spawn_batch(bundles);
+            }
+        }
+        // Repulsive walls.
+        let v_typ = max_typical.max((2.0 * g * depth).sqrt());
+        let mut repulsive = RepulsiveWalls::<V>::default();
+        for (k, w) in scene.repulsive_walls.iter().enumerate() {
+            let strength = w.strength.unwrap_or((v_typ * v_typ).max(5.0 * g * depth)).max(1e-12);
+            for &(a, b) in &w.segments {
+                if (b - a).length() <= 0.0 {
+                    return Err(BuildError::Invalid(format!(
+                        "repulsive wall '{}' has a zero-length segment",
+                        w.name
+                    )));
+                }
+                all_points.push(a);
+                all_points.push(b);
+                repulsive.segments.push(RepulsiveSegment {
+                    a,
+                    b,
+                    spacing: 0.5 * dx,
+                    law: RepulsiveWall { strength, r0: dx },
+                    wall: scene.particle_walls.len() + k,
+                });
+            }
+        }
+        // Domain.
+        let (domain_min, domain_max) = scene.domain.unwrap_or_else(|| {
+            let lo = all_points.iter().fold(V::splat(f64::INFINITY), |a, &b| a.min_elem(b));
+            let hi = all_points.iter().fold(V::splat(f64::NEG_INFINITY), |a, &b| a.max_elem(b));
+            let margin = (hi - lo) * 0.1 + V::splat(4.0 * h);
+            (lo - margin, hi + margin)
+        });
+        let config = SimConfig {
+            dx,
+            h,
+            kernel: scene.kernel,
+            density: scene.density,
+            gravity: scene.gravity,
+            cfl: scene.cfl,
+            dt_max: scene.dt_max,
+            dt_fixed: scene.dt_fixed,
+            domain_min,
+            domain_max,
+            periodic: scene.periodic,
+        };
+        let cache = ParticleCache::new(&config)?;
+        let particle_count = all_points.len();
+        world.insert_resource(config);
+        world.insert_resource(cache);
+        world.insert_resource(ProbeSet {
+            probes: scene.probes.clone(),
+            wall_of_id,
+            repulsive: repulsive.segments.clone(),
+            kernel: scene.kernel,
+            h,
+            dx,
+        });
+        for p in &scene.probes {
+            if let ProbeKind::WallForce(w) = p.kind
+                && w >= scene.particle_walls.len() + scene.repulsive_walls.len()
+            {
+                return Err(BuildError::Invalid(format!(
+                    "probe '{}' names wall {w}, which does not exist",
+                    p.name
+                )));
+            }
+        }
+        let has_water = water.by_material.iter().any(|w| w.is_some());
+        let has_walls = wall_material.is_some() || !repulsive.segments.is_empty();
+        world.insert_resource(registry);
+        world.insert_resource(water);
+        world.insert_resource(repulsive);
+        // Plugins by what the scene holds.
+        let mut plugins: Vec<Box<dyn SphPlugin<V>>> = vec![Box::new(CorePlugin)];
+        if has_water {
+            plugins.push(Box::new(WaterPlugin));
+        }
+        if has_walls {
+            plugins.push(Box::new(WallPlugin));
+        }
+        let mut schedule = Schedule::default();
+        schedule.set_executor(SingleThreadedExecutor::default());
+        for p in &plugins {
+            p.build(&mut world, &mut schedule);
+        }
+        schedule.initialize(&mut world).map_err(|e| BuildError::Invalid(format!("schedule: {e}")))?;
+        Ok(Simulation {
+            world,
+            schedule,
+            plugins: plugins.iter().map(|p| p.name()).collect(),
+            materials: reports,
+            end_time: scene.end_time,
+            max_steps: scene.max_steps,
+            name: scene.name,
+            particle_count,
+            _v: std::marker::PhantomData,
+        })
+    }
+}
+
+/// What `summary.json` reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// terrasph version.
+    pub version: &'static str,
+    /// Scene name.
+    pub scenario: String,
+    /// Dimensions (2: mass, force and energy per metre of thickness).
+    pub dimensions: usize,
+    /// Particles (walls included).
+    pub particles: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated time [s].
+    pub simulated_time: f64,
+    /// Wall-clock time of the stepping [s].
+    pub wall_time: f64,
+    /// particles × steps / wall time.
+    pub particle_steps_per_second: f64,
+    /// Why the run ended.
+    pub end_reason: EndReason,
+    /// Smoothing length h [m].
+    pub h: f64,
+    /// Spacing dx [m].
+    pub dx: f64,
+    /// Smallest Δt [s] and its criterion.
+    pub dt_min: Option<(f64, StepLimit)>,
+    /// Largest Δt [s] and its criterion.
+    pub dt_max: Option<(f64, StepLimit)>,
+    /// Per-material parameters actually used.
+    pub materials: Vec<MaterialReport>,
+    /// Plugins scheduled.
+    pub plugins: Vec<&'static str>,
+    /// Threads used.
+    pub threads: usize,
+    /// Frames written.
+    pub frames: usize,
+    /// Units note.
+    pub units: &'static str,
+}
+
+impl<V: Vector> Simulation<V> {
+    /// Number of particles (walls included).
+    pub fn particle_count(&self) -> usize {
+        self.particle_count
+    }
+    /// The clock.
+    pub fn clock(&self) -> &SimClock {
+        self.world.resource::<SimClock>()
+    }
+    /// System names of the built schedule, in execution order.
+    pub fn system_names(&self) -> Vec<String> {
+        system_names(&self.schedule)
+    }
+    /// Attach an output folder: frames every `plan.every`, probes every `plan.probe_every`.
+    /// Writes frame 0 and the first probe row now.
+    pub fn attach_output(&mut self, dir: OutputDir, plan: OutputPlan) -> Result<(), SimError> {
+        let cols = probe_columns(&self.world.resource::<ProbeSet<V>>().probes);
+        let csv = if cols.len() > 1 {
+            let refs: Vec<(&str, &str)> = cols.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+            Some(CsvSeries::create(&dir.path().join("probes.csv"), &refs)?)
+        } else {
+            None
+        };
+        {
+            let mut s = self.world.resource_mut::<OutputState>();
+            s.dir = Some(dir);
+            s.plan = Some(plan);
+            s.probes_csv = csv;
+            s.next_frame = 0.0;
+            s.next_probe = 0.0;
+        }
+        // Frame 0 from the initial state.
+        crate::output::write_frame_now::<V>(&mut self.world)?;
+        let mut s = self.world.resource_mut::<OutputState>();
+        s.next_frame = plan.every;
+        Ok(())
+    }
+    /// Sample probes without files (keeps every row in memory): for tests and studies.
+    pub fn record_probes(&mut self, probe_every: f64) {
+        let mut s = self.world.resource_mut::<OutputState>();
+        s.plan = Some(OutputPlan { every: f64::INFINITY, probe_every });
+        s.keep_history = true;
+        s.next_probe = 0.0;
+        s.next_frame = f64::INFINITY;
+    }
+    /// Probe rows recorded so far (t first).
+    pub fn probe_history(&self) -> &[Vec<f64>] {
+        &self.world.resource::<OutputState>().probe_history
+    }
+    /// Take one step.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        self.schedule.run(&mut self.world);
+        match self.world.resource::<RunStatus>() {
+            RunStatus::Running => Ok(()),
+            RunStatus::Failed(msg) => Err(SimError::Failed(msg.clone())),
+        }
+    }
+    /// Whether the end time or the step limit is reached.
+    pub fn finished(&self) -> Option<EndReason> {
+        let c = self.clock();
+        if c.time >= self.end_time * (1.0 - 1e-12) {
+            Some(EndReason::EndTime)
+        } else if self.max_steps.is_some_and(|m| c.step >= m) {
+            Some(EndReason::MaxSteps)
+        } else {
+            None
+        }
+    }
+    /// Step until the end; `on_step` sees the clock after each step and may return false to
+    /// interrupt. On a failure, a last frame is written (if a folder is attached) and the
+    /// error returned; frames already written are untouched.
+    pub fn run(&mut self, mut on_step: impl FnMut(&SimClock) -> bool) -> Result<EndReason, SimError> {
+        loop {
+            if let Some(r) = self.finished() {
+                self.flush()?;
+                return Ok(r);
+            }
+            if let Err(e) = self.step() {
+                let _ = crate::output::write_frame_now::<V>(&mut self.world);
+                let _ = self.flush();
+                return Err(e);
+            }
+            if !on_step(self.clock()) {
+                self.flush()?;
+                return Ok(EndReason::Interrupted);
+            }
+        }
+    }
+    /// Write a final frame if the last one is not at the current time, and flush probes.
+    pub fn flush(&mut self) -> Result<(), SimError> {
+        let t = self.clock().time;
+        let needs_frame = {
+            let s = self.world.resource::<OutputState>();
+            s.dir.is_some() && s.plan.is_some_and(|p| s.next_frame - p.every < t - 1e-9 * p.every)
+        };
+        if needs_frame {
+            crate::output::write_frame_now::<V>(&mut self.world)?;
+            let mut s = self.world.resource_mut::<OutputState>();
+            let every = s.plan.map(|p| p.every).unwrap_or(f64::INFINITY);
+            s.next_frame = t + every;
+        }
+        if let Some(csv) = self.world.resource_mut::<OutputState>().probes_csv.as_mut() {
+            csv.flush()?;
+        }
+        Ok(())
+    }
+    /// Summary of the run so far.
+    pub fn summary(&self, wall_time: f64, end_reason: EndReason) -> Summary {
+        let clock = self.clock();
+        let config = self.world.resource::<SimConfig<V>>();
+        Summary {
+            version: env!("CARGO_PKG_VERSION"),
+            scenario: self.name.clone(),
+            dimensions: V::DIM,
+            particles: self.particle_count,
+            steps: clock.step,
+            simulated_time: clock.time,
+            wall_time,
+            particle_steps_per_second: if wall_time > 0.0 {
+                self.particle_count as f64 * clock.step as f64 / wall_time
+            } else {
+                0.0
+            },
+            end_reason,
+            h: config.h,
+            dx: config.dx,
+            dt_min: clock.dt_min,
+            dt_max: clock.dt_largest,
+            materials: self.materials.clone(),
+            plugins: self.plugins.clone(),
+            threads: rayon::current_num_threads(),
+            frames: self.world.resource::<OutputState>().frames_written,
+            units: if V::DIM == 2 {
+                "SI; 2D plane strain: mass, force and energy are per metre of thickness"
+            } else {
+                "SI"
+            },
+        }
+    }
+    /// Positions, velocities, densities and pressures by particle id (for tests).
+    pub fn particles(&mut self) -> Vec<ParticleState<V>> {
+        let mut q =
+            self.world.query::<(&ParticleId, &MaterialId, &Position<V>, &Velocity<V>, &Density, &Pressure)>();
+        let mut v: Vec<ParticleState<V>> = q
+            .iter(&self.world)
+            .map(|(id, m, x, v, rho, p)| ParticleState {
+                id: id.0,
+                material: *m,
+                x: x.0,
+                v: v.0,
+                rho: rho.0,
+                p: p.0,
+            })
+            .collect();
+        v.sort_by_key(|p| p.id);
+        v
+    }
+    /// Whether material `m` is a boundary material.
+    pub fn is_boundary(&self, m: crate::MaterialId) -> bool {
+        self.world.resource::<MaterialRegistry>().get(m).boundary
+    }
+}
+
+/// A snapshot of one particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParticleState<V: Vector> {
+    /// Particle id.
+    pub id: u64,
+    /// Material.
+    pub material: crate::MaterialId,
+    /// Position [m].
+    pub x: V,
+    /// Velocity [m/s].
+    pub v: V,
+    /// Density [kg/m³].
+    pub rho: f64,
+    /// Pressure [Pa].
+    pub p: f64,
+}

@@ -1,0 +1,38 @@
+//! The wall plugin: solid boundaries, chosen per wall.
+//!
+//! - [`particles`]: layers of fixed wall particles that take part in the density, pressure
+//!   and viscous sums, their pressure and velocity extrapolated from the fluid next to them
+//!   (Adami, Hu & Adams 2012). Gives wall pressure and no-slip flow.
+//! - [`repulsive`]: the paper's line of repulsive ghost particles (Bui et al. 2007, Eq. 43).
+//!   Free slip.
+
+pub mod geometry;
+pub mod particles;
+pub mod repulsive;
+
+use crate::plugin::SphPlugin;
+use crate::sets::{ForcesSet, StressSet};
+use bevy_ecs::prelude::*;
+use terrasph_core::Vector;
+
+pub use particles::WallParticleModel;
+pub use repulsive::{RepulsiveSegment, RepulsiveWalls};
+
+/// Adds the wall systems the scene needs: extrapolation when it has wall particles
+/// ([`WallParticleModel`] resource present), repulsion when it has repulsive segments.
+#[derive(Debug, Default)]
+pub struct WallPlugin;
+
+impl<V: Vector> SphPlugin<V> for WallPlugin {
+    fn name(&self) -> &'static str {
+        "walls"
+    }
+    fn build(&self, world: &mut World, schedule: &mut Schedule) {
+        if world.contains_resource::<WallParticleModel>() {
+            schedule.add_systems(particles::extrapolate_wall_state::<V>.in_set(StressSet::Boundary));
+        }
+        if world.get_resource::<RepulsiveWalls<V>>().is_some_and(|w| !w.segments.is_empty()) {
+            schedule.add_systems(repulsive::repulsive_walls::<V>.in_set(ForcesSet::Extra));
+        }
+    }
+}

@@ -1,0 +1,90 @@
+//! Reading and writing scenario files.
+
+use std::path::Path;
+
+use ron::extensions::Extensions;
+
+use crate::error::ScenarioError;
+use crate::overrides::apply_overrides;
+use crate::schema::Scenario;
+use crate::validate::validate;
+
+/// RON extensions always enabled when reading a scenario, so files need no
+/// `#![enable(...)]` line: `implicit_some` (write `dt_max: 0.001` rather
+/// than `dt_max: Some(0.001)`) and `unwrap_variant_newtypes` (write
+/// `Water(density: 1000.0)` rather than `Water((density: 1000.0))`).
+pub const EXTENSIONS: Extensions = Extensions::IMPLICIT_SOME.union(Extensions::UNWRAP_VARIANT_NEWTYPES);
+
+/// The RON parser options used for scenarios (with [`EXTENSIONS`]).
+pub fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(EXTENSIONS)
+}
+
+/// Reads, parses, overrides and validates the scenario file at `path`.
+///
+/// `overrides` are `PATH=VALUE` strings as given to `--set` (see
+/// [`crate::apply_override`]); they are applied in order after parsing and
+/// before validation.
+///
+/// # Errors
+/// [`ScenarioError::Read`] when the file cannot be read,
+/// [`ScenarioError::Parse`] for a syntax error, an unknown field or a value
+/// of the wrong type (with `file:line:column`),
+/// [`ScenarioError::Override`] for a bad override, and
+/// [`ScenarioError::Invalid`] listing every validation problem.
+pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|source| ScenarioError::Read { path: path.to_path_buf(), source })?;
+    load_str(&text, &path.display().to_string(), overrides)
+}
+
+/// Like [`load`], for a scenario already in memory; `source_name` labels
+/// the text in messages (usually the file name).
+///
+/// # Errors
+/// As [`load`], except [`ScenarioError::Read`].
+pub fn load_str(text: &str, source_name: &str, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+    let scenario = parse_str(text, source_name)?;
+    let scenario = apply_overrides(scenario, overrides)?;
+    validate(&scenario)
+        .map_err(|problems| ScenarioError::Invalid { source_name: source_name.to_string(), problems })?;
+    Ok(scenario)
+}
+
+/// Parses scenario text without validating it; `source_name` labels the
+/// text in messages.
+///
+/// # Errors
+/// [`ScenarioError::Parse`] with the line and column of the first error.
+pub fn parse_str(text: &str, source_name: &str) -> Result<Scenario, ScenarioError> {
+    ron_options().from_str::<Scenario>(text).map_err(|e| ScenarioError::Parse {
+        source_name: source_name.to_string(),
+        line: e.position.line,
+        column: e.position.col,
+        message: e.code.to_string(),
+    })
+}
+
+/// The scenario as pretty RON that [`parse_str`] reads back to an equal
+/// scenario; every field is written, defaults included, so the output
+/// records the fully resolved set-up. The text starts with
+/// `#![enable(implicit_some)]` and `#![enable(unwrap_variant_newtypes)]`
+/// lines so that any RON reader can read it.
+pub fn to_ron_string(scenario: &Scenario) -> String {
+    let config = ron::ser::PrettyConfig::new()
+        .struct_names(false)
+        .separate_tuple_members(false)
+        .extensions(EXTENSIONS);
+    match ron::ser::to_string_pretty(scenario, config) {
+        Ok(s) => s,
+        // Serialising plain data to a String cannot fail; keep a usable
+        // fallback rather than panicking.
+        Err(e) => format!("// cannot serialise the scenario: {e}\n"),
+    }
+}
+
+/// The scenario as compact single-line RON (no `#![enable]` header; read it
+/// back with [`ron_options`]).
+pub(crate) fn to_ron_compact(scenario: &Scenario) -> String {
+    ron_options().to_string(scenario).unwrap_or_else(|e| format!("// cannot serialise the scenario: {e}\n"))
+}

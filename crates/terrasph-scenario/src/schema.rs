@@ -1,0 +1,363 @@
+//! The scenario schema, version 1.
+//!
+//! Every struct rejects unknown fields, so a misspelt field name is an error
+//! rather than a silently ignored line. Optional fields state their default in
+//! their documentation. All quantities are SI: metres, seconds, kilograms,
+//! pascals; angles are in degrees. The simulation is 2D: a point is an
+//! `(x, y)` pair in metres.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+pub use crate::material::{Material, Soil, SoundSpeed, ViscosityModel, Water, YieldCriterion};
+
+/// The scenario format version this crate reads.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Standard gravity used by the default [`Scenario::gravity`], m/s².
+pub const STANDARD_GRAVITY: f64 = 9.81;
+
+/// A complete simulation set-up: what to simulate, at which resolution, for
+/// how long, and what to record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Format version; must be [`SCHEMA_VERSION`] (1).
+    pub version: u32,
+    /// Short name of the run, used in output file names and reports.
+    pub name: String,
+    /// Free text describing the run. Default: empty.
+    #[serde(default)]
+    pub description: String,
+    /// Gravitational acceleration `(gx, gy)`, m/s². Default: `(0.0, -9.81)`.
+    #[serde(default = "default_gravity")]
+    pub gravity: (f64, f64),
+    /// Particle spacing and smoothing length.
+    pub resolution: Resolution,
+    /// Duration and time-step control.
+    pub time: Time,
+    /// Choice of numerical schemes. Default: cubic spline kernel, continuity
+    /// density.
+    #[serde(default)]
+    pub numerics: Numerics,
+    /// Materials by name; bodies refer to them through [`Body::material`].
+    pub materials: BTreeMap<String, Material>,
+    /// Regions filled with particles at the start of the run.
+    pub bodies: Vec<Body>,
+    /// Solid boundaries (polylines). Default: none.
+    #[serde(default)]
+    pub walls: Vec<Wall>,
+    /// Periodic axes. Default: none.
+    #[serde(default)]
+    pub periodic: Periodic,
+    /// Region outside which a particle ends the run. Default (`None`): the
+    /// bounding box of the walls and bodies grown by 10 %, computed by the
+    /// engine.
+    #[serde(default)]
+    pub domain: Option<Domain>,
+    /// What to write and how often.
+    pub output: Output,
+    /// Point and line measurements recorded at every output. Default: none.
+    #[serde(default)]
+    pub probes: Vec<Probe>,
+}
+
+impl Scenario {
+    /// The material named `name`, if the scenario defines one.
+    pub fn material(&self, name: &str) -> Option<&Material> {
+        self.materials.get(name)
+    }
+
+    /// The smoothing length `h = h_over_dx * dx`, m.
+    pub fn smoothing_length(&self) -> f64 {
+        self.resolution.h()
+    }
+
+    /// The wall named `name`, if any (unnamed walls are never found).
+    pub fn wall(&self, name: &str) -> Option<&Wall> {
+        if name.is_empty() {
+            return None;
+        }
+        self.walls.iter().find(|w| w.name == name)
+    }
+}
+
+/// Default gravity `(0, -9.81)` m/s².
+pub fn default_gravity() -> (f64, f64) {
+    (0.0, -STANDARD_GRAVITY)
+}
+
+/// Particle spacing and smoothing length.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Resolution {
+    /// Initial particle spacing `dx`, m. Must be positive.
+    pub dx: f64,
+    /// Smoothing length over spacing, `h / dx` (dimensionless), in
+    /// `[1.0, 3.0]`. Default: 1.3.
+    #[serde(default = "default_h_over_dx")]
+    pub h_over_dx: f64,
+}
+
+impl Resolution {
+    /// The smoothing length `h = h_over_dx * dx`, m.
+    pub fn h(&self) -> f64 {
+        self.h_over_dx * self.dx
+    }
+}
+
+fn default_h_over_dx() -> f64 {
+    1.3
+}
+
+/// Duration and time-step control.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Time {
+    /// Simulated time at which the run stops, s. Must be positive.
+    pub end: f64,
+    /// Courant number for the adaptive time step (dimensionless), in
+    /// `(0, 1]`. Default: 0.25.
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Upper bound on the adaptive time step, s. Default: none.
+    #[serde(default)]
+    pub dt_max: Option<f64>,
+    /// Forces a fixed time step, s, bypassing the adaptive rule (meant for
+    /// tests of the stability watchdog). Default: none (adaptive).
+    #[serde(default)]
+    pub dt_fixed: Option<f64>,
+    /// Stop after this many steps even if `end` is not reached. Default:
+    /// none (no limit).
+    #[serde(default)]
+    pub max_steps: Option<u64>,
+}
+
+fn default_cfl() -> f64 {
+    0.25
+}
+
+/// Choice of numerical schemes.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Numerics {
+    /// Smoothing kernel. Default: [`KernelKind::CubicSpline`].
+    #[serde(default)]
+    pub kernel: KernelKind,
+    /// How density evolves. Default: [`DensityMode::Continuity`].
+    #[serde(default)]
+    pub density: DensityMode,
+}
+
+/// Smoothing kernel function.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum KernelKind {
+    /// The cubic B-spline kernel (Monaghan & Lattanzio 1985), as in the
+    /// paper. Support radius 2h.
+    #[default]
+    CubicSpline,
+    /// The Wendland C2 kernel (Wendland 1995). Support radius 2h.
+    WendlandC2,
+}
+
+/// How particle density is obtained.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DensityMode {
+    /// Integrate the continuity equation `dρ/dt = -ρ ∇·v`.
+    #[default]
+    Continuity,
+    /// Recompute density as the kernel sum `ρ_i = Σ m_j W_ij` every step.
+    Summation,
+}
+
+/// A region filled with particles of one material at the start of the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    /// Name of an entry of [`Scenario::materials`].
+    pub material: String,
+    /// The region to fill.
+    pub shape: Shape,
+    /// Initial velocity `(vx, vy)`, m/s. Default: `(0.0, 0.0)`.
+    #[serde(default)]
+    pub velocity: (f64, f64),
+    /// Start water from the hydrostatic density and soil from the geostatic
+    /// stress (with `k0`) instead of from rest at reference density and zero
+    /// stress. Default: `true`.
+    #[serde(default = "default_true")]
+    pub hydrostatic: bool,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// A 2D region, coordinates in metres.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Shape {
+    /// An axis-aligned rectangle.
+    Rectangle {
+        /// Lower-left corner `(x, y)`, m.
+        min: (f64, f64),
+        /// Upper-right corner `(x, y)`, m; both coordinates larger than
+        /// `min`'s.
+        max: (f64, f64),
+    },
+    /// A simple polygon (closed automatically: do not repeat the first
+    /// point), vertices in either orientation, m.
+    Polygon {
+        /// At least 3 vertices `(x, y)`, m.
+        points: Vec<(f64, f64)>,
+    },
+}
+
+/// A solid boundary: a polyline of straight segments at any angle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wall {
+    /// Name used by [`Probe::WallForce`]. Default: empty (unnamed).
+    #[serde(default)]
+    pub name: String,
+    /// Vertices `(x, y)` of the polyline, m; at least 2, consecutive points
+    /// distinct.
+    pub points: Vec<(f64, f64)>,
+    /// How the wall acts on particles. Default:
+    /// `Particles(layers: 3, no_slip: true)`.
+    #[serde(default)]
+    pub model: WallModel,
+    /// Soil–wall friction angle, degrees, in `[0, 90)`. Default: 0
+    /// (frictionless).
+    #[serde(default)]
+    pub friction_angle: f64,
+}
+
+/// How a wall acts on particles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum WallModel {
+    /// Layers of fixed wall particles (Adami, Hu & Adams 2012).
+    Particles {
+        /// Number of particle layers behind the wall line, 1 to 8.
+        /// Default: 3.
+        #[serde(default = "default_layers")]
+        layers: u32,
+        /// No-slip (`true`) or free-slip (`false`) tangential condition.
+        /// Default: `true`.
+        #[serde(default = "default_true")]
+        no_slip: bool,
+    },
+    /// A line of ghost particles exerting the repulsive force of Eq. 43 of
+    /// the paper.
+    Repulsive {
+        /// Force coefficient `D`, m²/s². Default (`None`): `max(V², 5 g H)`
+        /// with the typical speed `V` and the depth `H` (engine computes).
+        #[serde(default)]
+        strength: Option<f64>,
+    },
+}
+
+impl Default for WallModel {
+    fn default() -> Self {
+        WallModel::Particles { layers: default_layers(), no_slip: true }
+    }
+}
+
+fn default_layers() -> u32 {
+    3
+}
+
+/// Periodic boundaries. A particle leaving through one side of a period
+/// re-enters through the other.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Periodic {
+    /// `(min, max)` of the period along x, m. Default: not periodic.
+    #[serde(default)]
+    pub x: Option<(f64, f64)>,
+    /// `(min, max)` of the period along y, m. Default: not periodic.
+    #[serde(default)]
+    pub y: Option<(f64, f64)>,
+}
+
+/// An axis-aligned box; a particle leaving it ends the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    /// Lower-left corner `(x, y)`, m.
+    pub min: (f64, f64),
+    /// Upper-right corner `(x, y)`, m.
+    pub max: (f64, f64),
+}
+
+/// What to write and how often.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Interval between outputs in simulated time, s. Must be positive.
+    pub every: f64,
+    /// Write particle snapshots as VTK `.vtu` files. Default: `true`.
+    #[serde(default = "default_true")]
+    pub vtu: bool,
+    /// Write particle snapshots as `.csv` files. Default: `true`.
+    #[serde(default = "default_true")]
+    pub csv: bool,
+    /// Interval between probe samples in simulated time, s. Default
+    /// (`None`): a tenth of `every`. Must be positive.
+    #[serde(default)]
+    pub probe_every: Option<f64>,
+}
+
+/// A measurement recorded at every output.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Probe {
+    /// Kernel-interpolated pressure at a point, Pa.
+    Pressure {
+        /// Unique name of the probe (column name in the CSV output).
+        name: String,
+        /// Location `(x, y)`, m.
+        at: (f64, f64),
+    },
+    /// Kernel-interpolated velocity at a point, m/s.
+    Velocity {
+        /// Unique name of the probe.
+        name: String,
+        /// Location `(x, y)`, m.
+        at: (f64, f64),
+    },
+    /// Height of the free surface of water above a vertical line, m.
+    WaterLevel {
+        /// Unique name of the probe.
+        name: String,
+        /// Abscissa of the vertical line, m.
+        x: f64,
+    },
+    /// Force of the particles on a named wall, N per metre of depth (2D).
+    WallForce {
+        /// Unique name of the probe.
+        name: String,
+        /// The [`Wall::name`] of the wall.
+        wall: String,
+    },
+    /// Surge front: the largest x of any water particle, m; `origin` says
+    /// where the wall behind the water column stands, so that the surge
+    /// distance is `x_front − origin`.
+    Front {
+        /// Unique name of the probe.
+        name: String,
+        /// Abscissa of the wall behind the water column, m.
+        origin: f64,
+    },
+}
+
+impl Probe {
+    /// The probe's name.
+    pub fn name(&self) -> &str {
+        match self {
+            Probe::Pressure { name, .. }
+            | Probe::Velocity { name, .. }
+            | Probe::WaterLevel { name, .. }
+            | Probe::WallForce { name, .. }
+            | Probe::Front { name, .. } => name,
+        }
+    }
+}
