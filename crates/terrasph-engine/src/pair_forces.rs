@@ -22,9 +22,14 @@ pub const MIN_CHUNK: usize = 256;
 
 /// System: run the pair pass with the scene's kernel.
 pub fn pair_forces<V: Vector>(mut cache: ResMut<ParticleCache<V>>, config: Res<SimConfig<V>>) {
-    match config.kernel {
-        KernelKind::CubicSpline => pair_pass(&mut cache, CubicSpline::new(config.h, V::DIM), config.gravity),
-        KernelKind::WendlandC2 => pair_pass(&mut cache, WendlandC2::new(config.h, V::DIM), config.gravity),
+    pair_forces_pass(&mut cache, config.kernel, config.h, config.gravity);
+}
+
+/// The work of [`pair_forces`] on plain data.
+pub fn pair_forces_pass<V: Vector>(cache: &mut ParticleCache<V>, kernel: KernelKind, h: f64, gravity: V) {
+    match kernel {
+        KernelKind::CubicSpline => pair_pass(cache, CubicSpline::new(h, V::DIM), gravity),
+        KernelKind::WendlandC2 => pair_pass(cache, WendlandC2::new(h, V::DIM), gravity),
     }
 }
 

@@ -28,11 +28,21 @@ pub fn extrapolate_wall_state<V: Vector>(
     model: Res<WallParticleModel>,
     config: Res<SimConfig<V>>,
 ) {
-    match config.kernel {
-        KernelKind::CubicSpline => {
-            pass(&mut cache, &model, config.gravity, CubicSpline::new(config.h, V::DIM))
-        }
-        KernelKind::WendlandC2 => pass(&mut cache, &model, config.gravity, WendlandC2::new(config.h, V::DIM)),
+    extrapolate_pass(&mut cache, &model, config.gravity, config.kernel, config.h);
+}
+
+/// The work of [`extrapolate_wall_state`] on plain data: gravity `g` [m/s²], smoothing
+/// length `h` [m].
+pub fn extrapolate_pass<V: Vector>(
+    cache: &mut ParticleCache<V>,
+    model: &WallParticleModel,
+    g: V,
+    kernel: KernelKind,
+    h: f64,
+) {
+    match kernel {
+        KernelKind::CubicSpline => pass(cache, model, g, CubicSpline::new(h, V::DIM)),
+        KernelKind::WendlandC2 => pass(cache, model, g, WendlandC2::new(h, V::DIM)),
     }
 }
 

@@ -10,7 +10,11 @@ use terrasph_core::Vector;
 /// c = c₀ (ρ/ρ₀)^{(γ−1)/2} [m/s] for every water particle of the cache; also hands the
 /// Morris viscosity to the pair pass. Reads cache density; writes cache pressure, sound speed.
 pub fn water_state<V: Vector>(mut cache: ResMut<ParticleCache<V>>, water: Res<WaterMaterials>) {
-    let cache = &mut *cache;
+    water_state_pass(&mut cache, &water);
+}
+
+/// The work of [`water_state`] on plain data.
+pub fn water_state_pass<V: Vector>(cache: &mut ParticleCache<V>, water: &WaterMaterials) {
     for (m, pm) in cache.materials.iter_mut().enumerate() {
         if let Some(Some(w)) = water.by_material.get(m) {
             pm.morris_mu = if w.model == ViscosityModel::Morris { w.mu } else { 0.0 };
