@@ -6,7 +6,7 @@
 
 use crate::probes::{Probe, ProbeKind};
 use crate::scene::{MaterialSpec, ParticleSpec, ParticleWallSpec, RepulsiveWallSpec, Scene, WaterSpec};
-use crate::walls::geometry::{fluid_sides, wall_particles};
+use crate::walls::geometry::{fluid_sides, wall_particles_with_normals};
 use crate::water::ViscosityModel;
 use crate::{BuildError, DensityMode};
 use glam::DVec2;
@@ -103,9 +103,11 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
             sc::WallModel::Particles { layers, no_slip } => {
                 let sides = fluid_sides(&poly, &body_points, (layers as f64 + 2.0) * dx);
                 wall_index.insert(name.clone(), scene.particle_walls.len());
+                let laid = wall_particles_with_normals(&poly, &sides, dx, layers);
                 scene.particle_walls.push(ParticleWallSpec {
                     name,
-                    points: wall_particles(&poly, &sides, dx, layers),
+                    points: laid.iter().map(|p| p.0).collect(),
+                    normals: laid.iter().map(|p| (p.1, p.2)).collect(),
                     no_slip,
                 });
             }

@@ -71,6 +71,9 @@ pub struct ParticleWallSpec<V: Vector> {
     pub name: String,
     /// Particle positions [m].
     pub points: Vec<V>,
+    /// Per particle: unit normal of the wall pointing into the fluid and depth behind the
+    /// wall surface [m]. Empty: unknown (the no-slip mirror then uses the plain Adami rule).
+    pub normals: Vec<(V, f64)>,
     /// No-slip (else free slip).
     pub no_slip: bool,
 }

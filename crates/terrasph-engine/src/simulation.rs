@@ -221,7 +221,15 @@ impl<V: Vector> Scene<V> {
             if scene.particle_walls.iter().any(|w| w.no_slip != no_slip) {
                 return Err(BuildError::Invalid("all particle walls of a scene must share no_slip".into()));
             }
-            world.insert_resource(WallParticleModel { tait: reference.tait, no_slip });
+            let mut normal_by_id = vec![None; scene.particles.len()];
+            for w in &scene.particle_walls {
+                if w.normals.len() == w.points.len() {
+                    normal_by_id.extend(w.normals.iter().map(|n| Some(*n)));
+                } else {
+                    normal_by_id.extend(std::iter::repeat_n(None, w.points.len()));
+                }
+            }
+            world.insert_resource(WallParticleModel { tait: reference.tait, no_slip, normal_by_id, dx });
             water.by_material.push(None);
             Some(registry.add(MaterialInfo {
                 name: "wall".into(),

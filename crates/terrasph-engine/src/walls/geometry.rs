@@ -42,8 +42,14 @@ pub fn fluid_sides(polyline: &[DVec2], body_points: &[DVec2], reach: f64) -> Vec
 /// Wall particles for one polyline: `layers` rows at (l + ½)·dx behind each segment (away
 /// from the fluid), dx apart along it, extended around the joints so corners are filled;
 /// particles that fall on the fluid side of another segment, or within dx/2 of one
-/// already laid, are dropped. Deterministic order.
-pub fn wall_particles(polyline: &[DVec2], sides: &[f64], dx: f64, layers: u32) -> Vec<DVec2> {
+/// already laid, are dropped. Deterministic order. Each particle comes with the unit normal
+/// of its segment pointing into the fluid and its depth behind the wall line [m].
+pub fn wall_particles_with_normals(
+    polyline: &[DVec2],
+    sides: &[f64],
+    dx: f64,
+    layers: u32,
+) -> Vec<(DVec2, DVec2, f64)> {
     let nseg = polyline.len().saturating_sub(1);
     let mut candidates = Vec::new();
     for s in 0..nseg {
@@ -62,7 +68,8 @@ pub fn wall_particles(polyline: &[DVec2], sides: &[f64], dx: f64, layers: u32) -
                 if along < -ext_a || along > len + ext_b {
                     continue;
                 }
-                candidates.push(a + t * along - n_fluid * ((l as f64 + 0.5) * dx));
+                let depth = (l as f64 + 0.5) * dx;
+                candidates.push((a + t * along - n_fluid * depth, n_fluid, depth));
             }
         }
     }
@@ -83,7 +90,7 @@ pub fn wall_particles(polyline: &[DVec2], sides: &[f64], dx: f64, layers: u32) -
     let mut grid: HashMap<(i64, i64), Vec<DVec2>> = HashMap::new();
     let mut out = Vec::new();
     let min_d2 = 0.25 * dx * dx;
-    for x in candidates {
+    for (x, n, depth) in candidates {
         if inside_fluid(x) {
             continue;
         }
@@ -96,10 +103,15 @@ pub fn wall_particles(polyline: &[DVec2], sides: &[f64], dx: f64, layers: u32) -
         });
         if !near {
             grid.entry(c).or_default().push(x);
-            out.push(x);
+            out.push((x, n, depth));
         }
     }
     out
+}
+
+/// [`wall_particles_with_normals`] without the normals.
+pub fn wall_particles(polyline: &[DVec2], sides: &[f64], dx: f64, layers: u32) -> Vec<DVec2> {
+    wall_particles_with_normals(polyline, sides, dx, layers).into_iter().map(|p| p.0).collect()
 }
 
 #[cfg(test)]

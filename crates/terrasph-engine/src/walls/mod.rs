@@ -28,7 +28,7 @@ impl<V: Vector> SphPlugin<V> for WallPlugin {
         "walls"
     }
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
-        if world.contains_resource::<WallParticleModel>() {
+        if world.contains_resource::<WallParticleModel<V>>() {
             schedule.add_systems(particles::extrapolate_wall_state::<V>.in_set(StressSet::Boundary));
         }
         if world.get_resource::<RepulsiveWalls<V>>().is_some_and(|w| !w.segments.is_empty()) {

@@ -15,9 +15,14 @@ pub fn water_state<V: Vector>(mut cache: ResMut<ParticleCache<V>>, water: Res<Wa
 
 /// The work of [`water_state`] on plain data.
 pub fn water_state_pass<V: Vector>(cache: &mut ParticleCache<V>, water: &WaterMaterials) {
+    // Wall particles take the viscosity of the fluid they mirror, so that the wall shear of
+    // the Morris term (μ_i + μ_j) is the fluid's own.
+    let wall_mu = water.reference().filter(|w| w.model == ViscosityModel::Morris).map_or(0.0, |w| w.mu);
     for (m, pm) in cache.materials.iter_mut().enumerate() {
         if let Some(Some(w)) = water.by_material.get(m) {
             pm.morris_mu = if w.model == ViscosityModel::Morris { w.mu } else { 0.0 };
+        } else if pm.boundary {
+            pm.morris_mu = wall_mu;
         }
     }
     let by_mat = &water.by_material;
