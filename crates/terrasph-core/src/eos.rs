@@ -19,7 +19,7 @@ impl Tait {
     /// Pressure p(ρ) [Pa] (Eq. 24).
     #[inline(always)]
     pub fn pressure(&self, rho: f64) -> f64 {
-        self.b * ((rho / self.rho0).powf(self.gamma) - 1.0)
+        self.b * (pow(rho / self.rho0, self.gamma) - 1.0)
     }
     /// Density for a given pressure, the inverse of Eq. 24 [kg/m³]; used to start water
     /// from the hydrostatic density ρ(z) for p = ρ₀ g z (PHYSICS.md, Water).
@@ -34,8 +34,14 @@ impl Tait {
     /// Local sound speed c = c₀ (ρ/ρ₀)^((γ−1)/2) [m/s].
     #[inline(always)]
     pub fn sound_speed(&self, rho: f64) -> f64 {
-        self.c0() * (rho / self.rho0).powf(0.5 * (self.gamma - 1.0))
+        self.c0() * pow(rho / self.rho0, 0.5 * (self.gamma - 1.0))
     }
+}
+
+/// x^e, with `powi` for whole exponents (γ_T = 7 gives x⁷ and x³: 3.5 % of a step with `powf`).
+#[inline(always)]
+fn pow(x: f64, e: f64) -> f64 {
+    if e.fract() == 0.0 && e.abs() <= 64.0 { x.powi(e as i32) } else { x.powf(e) }
 }
 
 /// Inputs of the sound-speed rule of PHYSICS.md (Fix on Eq. 25).
@@ -116,6 +122,17 @@ mod tests {
         let v = 2.0;
         let t = Tait::from_sound_speed(1000.0, 10.0 * v, 7.0);
         assert!((t.b - 100.0 * 1000.0 * v * v / 7.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn integer_and_fractional_exponents_agree_with_powf() {
+        for gamma in [7.0, 1.0, 7.5] {
+            let t = Tait { rho0: 1000.0, b: 1e5, gamma };
+            for rho in [990.0, 1000.0, 1013.7] {
+                let exact = 1e5 * ((rho / 1000.0f64).powf(gamma) - 1.0);
+                assert!((t.pressure(rho) - exact).abs() <= 1e-12 * 1e5);
+            }
+        }
     }
 
     #[test]

@@ -2,9 +2,11 @@
 //!
 //! Particles are sorted by (cell, particle id), so neighbour sums visit neighbours in an order
 //! that depends only on positions and ids, never on storage order or thread count
-//! (DESIGN.md, Numerics: deterministic). Cells are at least the kernel support (2h) wide, so
-//! the neighbours of a particle lie in its own cell and the 3^d adjacent ones. Rows of cells
-//! along x are contiguous in the sorted order, so a 2D search scans 3 ranges, not 9 cells.
+//! (DESIGN.md, Numerics: deterministic). Cells are half the kernel support (h) wide, so the
+//! neighbours of a particle lie within two cells of its own: a 5^d block whose area (25 h² in
+//! 2D) is 30 % smaller than the 3^d block of support-sized cells (36 h²), so fewer candidates
+//! are tested. Rows of cells along x are contiguous in the sorted order, so a 2D search scans
+//! 5 ranges, not 25 cells.
 
 use crate::Vector;
 
@@ -24,7 +26,10 @@ impl PeriodicAxis {
     }
 }
 
-/// Grid geometry: a fixed box (the scene's domain), cell size ≥ support radius.
+/// Cells per support radius: the search reaches this many cells either side.
+pub const REACH: usize = 2;
+
+/// Grid geometry: a fixed box (the scene's domain), cell size ≥ support radius / [`REACH`].
 #[derive(Clone, Debug)]
 pub struct GridSpec<V: Vector> {
     /// Lower corner of the box [m].
@@ -49,8 +54,12 @@ pub struct CellGrid<V: Vector> {
     cell_start: Vec<u32>,
     /// Cell of each sorted particle.
     cell_of: Vec<u32>,
-    /// Sorting key buffer, reused between steps.
-    keys: Vec<(u64, u32)>,
+    /// Cell of each input particle, reused between steps.
+    keys: Vec<u32>,
+    /// Input indices in id order, kept between steps.
+    by_id: Vec<u32>,
+    /// Scratch: next free slot per cell.
+    fill: Vec<u32>,
 }
 
 /// Largest number of cells a grid may have (memory guard: 8 bytes a cell).
@@ -61,13 +70,13 @@ pub const MAX_CELLS: usize = 1 << 28;
 pub enum GridError {
     /// The domain would need more cells than [`MAX_CELLS`].
     TooManyCells(usize),
-    /// A periodic axis is shorter than three cells of kernel support.
+    /// A periodic axis is shorter than 2·REACH + 1 cells (2.5 kernel supports).
     PeriodTooShort {
         /// Axis index.
         axis: usize,
         /// Period length [m].
         length: f64,
-        /// Needed length, 3 × support [m].
+        /// Needed length [m].
         needed: f64,
     },
 }
@@ -81,7 +90,7 @@ impl std::fmt::Display for GridError {
             ),
             GridError::PeriodTooShort { axis, length, needed } => write!(
                 f,
-                "periodic axis {axis} is {length} m long; it must be at least three kernel supports ({needed} m)"
+                "periodic axis {axis} is {length} m long; it must be at least {needed} m (2.5 kernel supports)"
             ),
         }
     }
@@ -95,14 +104,15 @@ impl<V: Vector> CellGrid<V> {
         let mut dims = [1usize; 3];
         let mut inv_cell = [0.0; 3];
         let mut origin = spec.min;
+        let cell = spec.support / REACH as f64;
         for a in 0..V::DIM {
             if let Some(p) = spec.periodic[a] {
-                let n = (p.length() / spec.support).floor() as usize;
-                if n < 3 {
+                let n = (p.length() / cell).floor() as usize;
+                if n < 2 * REACH + 1 {
                     return Err(GridError::PeriodTooShort {
                         axis: a,
                         length: p.length(),
-                        needed: 3.0 * spec.support,
+                        needed: (2 * REACH + 1) as f64 * cell,
                     });
                 }
                 dims[a] = n;
@@ -110,8 +120,8 @@ impl<V: Vector> CellGrid<V> {
                 origin.set(a, p.min);
             } else {
                 let len = (spec.max.get(a) - spec.min.get(a)).max(spec.support);
-                dims[a] = ((len / spec.support).ceil() as usize).max(1);
-                inv_cell[a] = 1.0 / spec.support;
+                dims[a] = ((len / cell).ceil() as usize).max(1);
+                inv_cell[a] = 1.0 / cell;
             }
         }
         let n: usize = dims.iter().try_fold(1usize, |acc, d| acc.checked_mul(*d)).unwrap_or(usize::MAX);
@@ -127,6 +137,8 @@ impl<V: Vector> CellGrid<V> {
             cell_start: vec![0; n + 1],
             cell_of: Vec::new(),
             keys: Vec::new(),
+            by_id: Vec::new(),
+            fill: Vec::new(),
         })
     }
 
@@ -191,36 +203,47 @@ impl<V: Vector> CellGrid<V> {
         idx
     }
 
-    /// Sort particles by (cell, id). `order` is filled with the input indices in sorted order;
-    /// on entry it may hold the previous step's order, which makes the sort nearly linear.
+    /// Sort particles by (cell, id). `order` is filled with the input indices in sorted order.
+    ///
+    /// A counting sort by cell (O(N), stable) over the input visited in id order gives
+    /// (cell, id) order exactly. The id order is kept in `by_id` between calls and re-sorted
+    /// only when the input's ids change order (particles added, removed or reordered).
     pub fn sort(&mut self, positions: &[V], ids: &[u64], order: &mut Vec<u32>) {
         let n = positions.len();
-        if order.len() != n || order.iter().any(|&i| i as usize >= n) {
-            order.clear();
-            order.extend(0..n as u32);
+        let by_id = &mut self.by_id;
+        let valid = by_id.len() == n
+            && by_id.iter().all(|&k| (k as usize) < n)
+            && by_id.windows(2).all(|w| ids[w[0] as usize] < ids[w[1] as usize]);
+        if !valid {
+            by_id.clear();
+            by_id.extend(0..n as u32);
+            by_id.sort_unstable_by_key(|&k| ids[k as usize]);
         }
-        let mut keys = std::mem::take(&mut self.keys);
-        keys.clear();
-        keys.extend(order.iter().map(|&i| {
-            let c = self.cell_index(positions[i as usize]) as u64;
-            // Cell indices are below 2^28 (MAX_CELLS), ids below 2^36 (checked by the engine).
-            ((c << 36) | (ids[i as usize] & ((1 << 36) - 1)), i)
-        }));
-        keys.sort_unstable_by_key(|k| k.0);
-        self.keys = keys;
-        order.clear();
-        order.extend(self.keys.iter().map(|k| k.1));
-        // Bucket boundaries.
+        let mut cell_of_input = std::mem::take(&mut self.keys);
+        cell_of_input.clear();
+        cell_of_input.extend(positions.iter().map(|&x| self.cell_index(x) as u32));
         self.cell_start.iter_mut().for_each(|c| *c = 0);
-        self.cell_of.clear();
-        for k in &self.keys {
-            let c = (k.0 >> 36) as usize;
-            self.cell_start[c + 1] += 1;
-            self.cell_of.push(c as u32);
+        for &c in &cell_of_input {
+            self.cell_start[c as usize + 1] += 1;
         }
         for c in 0..self.cell_start.len() - 1 {
             self.cell_start[c + 1] += self.cell_start[c];
         }
+        order.clear();
+        order.resize(n, 0);
+        self.cell_of.clear();
+        self.cell_of.resize(n, 0);
+        let mut fill = std::mem::take(&mut self.fill);
+        fill.clone_from(&self.cell_start);
+        for &k in self.by_id.iter() {
+            let c = cell_of_input[k as usize] as usize;
+            let slot = fill[c] as usize;
+            order[slot] = k;
+            self.cell_of[slot] = c as u32;
+            fill[c] += 1;
+        }
+        self.keys = cell_of_input;
+        self.fill = fill;
     }
 
     /// Call `f(j)` for every sorted index j in the cells adjacent to sorted particle `i`
@@ -234,14 +257,15 @@ impl<V: Vector> CellGrid<V> {
         let rest = c / nx;
         let cy = rest % ny;
         let cz = rest / ny;
-        let zr: &[isize] = if V::DIM == 3 { &[-1, 0, 1] } else { &[0] };
-        for &dz in zr {
+        let r = REACH as isize;
+        let zr = if V::DIM == 3 { -r..=r } else { 0..=0 };
+        for dz in zr {
             let Some(z) = self.shift(cz, dz, 2) else { continue };
-            for dy in -1isize..=1 {
+            for dy in -r..=r {
                 let Some(y) = self.shift(cy, dy, 1) else { continue };
                 let row = (z * ny + y) * nx;
                 if self.periodic[0].is_some() {
-                    for dx in -1isize..=1 {
+                    for dx in -r..=r {
                         let x = (cx as isize + dx).rem_euclid(nx as isize) as usize;
                         let cell = row + x;
                         for j in self.cell_start[cell]..self.cell_start[cell + 1] {
@@ -249,8 +273,8 @@ impl<V: Vector> CellGrid<V> {
                         }
                     }
                 } else {
-                    let lo = row + cx.saturating_sub(1);
-                    let hi = row + (cx + 1).min(nx - 1);
+                    let lo = row + cx.saturating_sub(REACH);
+                    let hi = row + (cx + REACH).min(nx - 1);
                     for j in self.cell_start[lo]..self.cell_start[hi + 1] {
                         f(j as usize);
                     }
@@ -355,6 +379,11 @@ mod tests {
         assert!((g.wrap(DVec2::new(-0.25, 0.5)).x - 0.75).abs() < 1e-15);
         assert!((g.min_image(DVec2::new(0.9, 0.0)).x + 0.1).abs() < 1e-15);
         let short = GridSpec { periodic: [Some(PeriodicAxis { min: 0.0, max: 0.2 }), None, None], ..spec };
+        // 0.2 m of period holds 4 cells of 0.05 m; 5 are needed
+        assert_eq!(
+            CellGrid::<DVec2>::new(&short).unwrap_err(),
+            GridError::PeriodTooShort { axis: 0, length: 0.2, needed: 0.25 }
+        );
         assert!(matches!(CellGrid::new(&short), Err(GridError::PeriodTooShort { .. })));
     }
 }

@@ -65,6 +65,8 @@ pub struct ParticleCache<V: Vector> {
     pub stress: Vec<SymTensor>,
     /// Outputs of the force stage.
     pub rates: Vec<Rates<V>>,
+    /// Scratch: packed neighbour records, filled by the pair pass.
+    pub records: Vec<crate::pair_forces::NeighbourRecord<V>>,
     /// Sorted indices of boundary particles.
     pub boundary: Vec<u32>,
     /// Entity index → sorted index (for write-back in table order).
@@ -104,6 +106,7 @@ impl<V: Vector> ParticleCache<V> {
             c: Vec::new(),
             stress: Vec::new(),
             rates: Vec::new(),
+            records: Vec::new(),
             boundary: Vec::new(),
             lut: Vec::new(),
             materials: Vec::new(),
@@ -133,9 +136,12 @@ impl<V: Vector> ParticleCache<V> {
     }
 }
 
+/// Size `v` to `n`; existing elements are left as they are (the caller overwrites them).
 fn resize<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
-    v.clear();
-    v.resize(n, fill);
+    if v.len() != n {
+        v.clear();
+        v.resize(n, fill);
+    }
 }
 
 /// Stage `Neighbours`: sort the particles by (cell, id) and copy their state into the cache.
@@ -180,7 +186,9 @@ pub fn build_cache<V: Vector>(
     resize(&mut cache.rho, n, 0.0);
     resize(&mut cache.p, n, 0.0);
     resize(&mut cache.stress, n, SymTensor::ZERO);
-    resize(&mut cache.lut, max_entity + 1, u32::MAX);
+    if cache.lut.len() < max_entity + 1 {
+        cache.lut.resize(max_entity + 1, u32::MAX);
+    }
     for (k, (e, id, m, _, v, mass, rho, p, s)) in query.iter().enumerate() {
         let i = cache.rank[k] as usize;
         cache.entity[i] = e;
@@ -196,7 +204,7 @@ pub fn build_cache<V: Vector>(
     }
     cache.vel_visc.clone_from(&cache.vel);
     resize(&mut cache.c, n, 0.0);
-    resize(&mut cache.rates, n, Rates::default());
+    resize(&mut cache.rates, n, Rates::default()); // every entry is written by the pair pass
     cache.has_stress = false;
     // Per-material table and boundary list.
     let entries = registry.entries();

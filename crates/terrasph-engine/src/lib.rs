@@ -17,6 +17,7 @@ pub mod output;
 pub mod pair_forces;
 pub mod plugin;
 pub mod probes;
+pub mod profile;
 pub mod scene;
 pub mod sets;
 pub mod simulation;

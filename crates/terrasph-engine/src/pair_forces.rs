@@ -39,6 +39,25 @@ fn stress_dot<V: Vector>(s: &SymTensor, g: V) -> V {
     V::from3(s.mul_vec3(g.to3()))
 }
 
+/// What the pair pass reads of a neighbour, packed in one cache line (2D: 56 bytes) so that
+/// an in-range neighbour costs one line, not seven (measured: 10 % of the pass was bounds
+/// checks and indexing into separate arrays).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NeighbourRecord<V: Vector> {
+    /// Velocity [m/s].
+    pub v: V,
+    /// Mass.
+    pub m: f64,
+    /// Density [kg/m³].
+    pub rho: f64,
+    /// p/ρ² [Pa m⁶/kg²].
+    pub pr2: f64,
+    /// Sound speed [m/s].
+    pub c: f64,
+    /// Material index.
+    pub mat: u32,
+}
+
 /// The pair pass over the whole cache with kernel `kernel` and body force `gravity`.
 pub fn pair_pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, gravity: V) {
     let ParticleCache {
@@ -55,24 +74,36 @@ pub fn pair_pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, 
         has_stress,
         grid,
         mat,
+        records,
         ..
     } = cache;
-    let (pos, vel, vel_visc, mass, rho, p, c, stress, materials, grid, mat) =
-        (&*pos, &*vel, &*vel_visc, &*mass, &*rho, &*p, &*c, &*stress, &*materials, &*grid, &*mat);
+    records.resize(pos.len(), NeighbourRecord::default());
+    records.par_iter_mut().with_min_len(4 * MIN_CHUNK).enumerate().for_each(|(i, r)| {
+        *r = NeighbourRecord {
+            v: vel[i],
+            m: mass[i],
+            rho: rho[i],
+            pr2: p[i] / (rho[i] * rho[i]),
+            c: c[i],
+            mat: mat[i] as u32,
+        }
+    });
+    let (pos, vel_visc, stress, materials, grid, recs) =
+        (&*pos, &*vel_visc, &*stress, &*materials, &*grid, &*records);
     let has_stress = *has_stress;
     let h = kernel.h();
     let s2 = kernel.support() * kernel.support();
     let eps_h2 = EPS * h * h;
     let any_morris = materials.iter().any(|m| m.morris_mu > 0.0);
     rates.par_iter_mut().with_min_len(MIN_CHUNK).enumerate().for_each(|(i, out)| {
-        let mi = materials[mat[i] as usize];
+        let ri = recs[i];
+        let mi = materials[ri.mat as usize];
         if mi.boundary {
             *out = Rates::default();
             return;
         }
-        let (xi, vi, rhoi, ci) = (pos[i], vel[i], rho[i], c[i]);
-        let pi_r2 = p[i] / (rhoi * rhoi);
-        let si_r2 = stress[i] * (1.0 / (rhoi * rhoi));
+        let xi = pos[i];
+        let si_r2 = stress[i] * (1.0 / (ri.rho * ri.rho));
         let mut acc = V::ZERO;
         let mut drho = 0.0;
         let mut max_phi: f64 = 0.0;
@@ -82,37 +113,36 @@ pub fn pair_pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, 
             if r2 >= s2 || j == i {
                 return;
             }
-            let mj = materials[mat[j] as usize];
+            let rj = recs[j];
+            let mj = materials[rj.mat as usize];
             if !(mj.boundary || mj.group == mi.group) {
                 return;
             }
-            let r = r2.sqrt();
-            let grad = d * kernel.grad_factor(r);
-            let vij = vi - vel[j];
-            let m = mass[j];
+            let grad = d * kernel.grad_factor(r2.sqrt());
+            let vij = ri.v - rj.v;
+            let m = rj.m;
             // Eq. 19
             drho += m * vij.dot(grad);
             // Eq. 22, pressure part, and Eqs. 38–40
-            let rhoj = rho[j];
             let vx = vij.dot(d);
-            let mut scalar = pi_r2 + p[j] / (rhoj * rhoj);
+            let mut scalar = ri.pr2 + rj.pr2;
             if vx < 0.0 {
                 let phi = h * vx / (r2 + eps_h2);
                 max_phi = max_phi.max(-phi);
                 let alpha = 0.5 * (mi.alpha + mj.alpha);
                 let beta = 0.5 * (mi.beta + mj.beta);
-                scalar += (-alpha * 0.5 * (ci + c[j]) * phi + beta * phi * phi) / (0.5 * (rhoi + rhoj));
+                scalar += (-alpha * 0.5 * (ri.c + rj.c) * phi + beta * phi * phi) * (2.0 / (ri.rho + rj.rho));
             }
             acc -= grad * (m * scalar);
             if has_stress {
-                let sj_r2 = stress[j] * (1.0 / (rhoj * rhoj));
+                let sj_r2 = stress[j] * (1.0 / (rj.rho * rj.rho));
                 acc += stress_dot(&(si_r2 + sj_r2), grad) * m;
             }
             if any_morris {
                 let mu = mi.morris_mu + mj.morris_mu;
                 if mu > 0.0 {
                     let vv = vel_visc[i] - vel_visc[j];
-                    acc += vv * (m * mu * d.dot(grad) / (rhoi * rhoj * (r2 + eps_h2)));
+                    acc += vv * (m * mu * d.dot(grad) / (ri.rho * rj.rho * (r2 + eps_h2)));
                 }
             }
         });

@@ -32,6 +32,7 @@ impl<V: Vector> SphPlugin<V> for CorePlugin {
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
         configure_sets(schedule);
         world.get_resource_or_insert_with(crate::SimClock::default);
+        world.get_resource_or_insert_with(crate::profile::StageTimes::default);
         world.get_resource_or_insert_with(crate::RunStatus::default);
         world.get_resource_or_insert_with(output::OutputState::default);
         schedule.add_systems(cache::build_cache::<V>.in_set(SphSet::Neighbours));

@@ -48,17 +48,34 @@ pub enum ForcesSet {
 
 /// Order the sets in `schedule`.
 pub fn configure_sets(schedule: &mut Schedule) {
+    use crate::profile::{StageMark, mark};
     schedule.configure_sets(
         (
+            StageMark(0),
             SphSet::Neighbours,
+            StageMark(1),
             SphSet::Density,
+            StageMark(2),
             SphSet::Stress,
+            StageMark(3),
             SphSet::Forces,
+            StageMark(4),
             SphSet::Integrate,
+            StageMark(5),
             SphSet::Output,
+            StageMark(6),
         )
             .chain(),
     );
+    schedule.add_systems((
+        mark::<0>.in_set(StageMark(0)),
+        mark::<1>.in_set(StageMark(1)),
+        mark::<2>.in_set(StageMark(2)),
+        mark::<3>.in_set(StageMark(3)),
+        mark::<4>.in_set(StageMark(4)),
+        mark::<5>.in_set(StageMark(5)),
+        mark::<6>.in_set(StageMark(6)),
+    ));
     schedule.configure_sets(
         (StressSet::State, StressSet::Boundary, StressSet::Rates).chain().in_set(SphSet::Stress),
     );

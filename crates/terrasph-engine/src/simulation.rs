@@ -420,6 +420,8 @@ pub struct Summary {
     pub frames: usize,
     /// Units note.
     pub units: &'static str,
+    /// Wall time per stage [s], from the stage markers.
+    pub stage_seconds: Vec<(&'static str, f64)>,
 }
 
 impl<V: Vector> Simulation<V> {
@@ -554,6 +556,7 @@ impl<V: Vector> Simulation<V> {
             plugins: self.plugins.clone(),
             threads: rayon::current_num_threads(),
             frames: self.world.resource::<OutputState>().frames_written,
+            stage_seconds: self.world.resource::<crate::profile::StageTimes>().table(),
             units: if V::DIM == 2 {
                 "SI; 2D plane strain: mass, force and energy are per metre of thickness"
             } else {

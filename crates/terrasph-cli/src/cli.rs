@@ -1,0 +1,87 @@
+//! The command line: clap types for `terrasph run` and `terrasph check`.
+
+use std::num::NonZeroUsize;
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+const EXAMPLES: &str = "\
+Examples:
+  terrasph check assets/scenarios/dam_break.ron
+  terrasph run assets/scenarios/dam_break.ron --out out/dam --set time.end=0.5 --threads 4
+
+Exit status: 0 success, 1 the run failed while stepping (e.g. instability),
+2 bad input (scenario, --set, missing file, unwritable output).
+Logging: RUST_LOG (e.g. RUST_LOG=debug) overrides -v/-vv/--quiet.";
+
+/// Soil–water interaction by smoothed particle hydrodynamics (2D).
+///
+/// Reads a scenario file (RON), runs it, and writes particle frames (VTU,
+/// CSV), probe time series and a JSON summary to an output folder.
+#[derive(Debug, Parser)]
+#[command(name = "terrasph", version, after_help = EXAMPLES, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+    /// How much to log.
+    #[command(flatten)]
+    pub verbosity: Verbosity,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario and write frames, probes and a summary.
+    #[command(after_help = "Example:\n  terrasph run assets/scenarios/hydrostatic.ron --set time.end=0.5")]
+    Run(RunArgs),
+    /// Check a scenario (parse, --set, validate, build the scene) without running it.
+    #[command(
+        after_help = "Example:\n  terrasph check assets/scenarios/dam_break.ron --set resolution.dx=0.02"
+    )]
+    Check(CheckArgs),
+}
+
+/// Logging flags, shared by every subcommand.
+#[derive(Debug, Clone, Copy, Default, Args)]
+pub struct Verbosity {
+    /// More log output: -v debug, -vv trace.
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    pub verbose: u8,
+    /// Only warnings and errors: no progress, no summary.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    pub quiet: bool,
+}
+
+/// Scenario file and overrides, shared by `run` and `check`.
+#[derive(Debug, Clone, Args)]
+pub struct ScenarioArgs {
+    /// The scenario file (RON).
+    #[arg(value_name = "SCENARIO.ron")]
+    pub scenario: PathBuf,
+    /// Override a value of the scenario, e.g. --set time.end=0.5 (repeatable, applied in order).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Arguments of `terrasph run`.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// Scenario and overrides.
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Output folder; default `out/<scenario name>`.
+    #[arg(long, value_name = "DIR", help = "Output folder [default: out/<scenario name>]")]
+    pub out: Option<PathBuf>,
+    /// Worker threads [default: RAYON_NUM_THREADS, else all cores].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<NonZeroUsize>,
+}
+
+/// Arguments of `terrasph check`.
+#[derive(Debug, Clone, Args)]
+pub struct CheckArgs {
+    /// Scenario and overrides.
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+}

@@ -1,0 +1,165 @@
+//! `terrasph run`: load, build, run with progress, write the summary.
+
+use std::io::Write as _;
+use std::num::NonZeroUsize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context as _;
+use glam::DVec2;
+use terrasph_engine::{EndReason, OutputPlan, Simulation, Summary};
+use terrasph_io::{Formats, OutputDir};
+use terrasph_scenario::Scenario;
+
+use crate::check_cmd::{build_simulation, format_sig, load_scenario};
+use crate::cli::{RunArgs, Verbosity};
+use crate::error::CliError;
+use crate::progress::{Mode, Progress, format_duration};
+
+/// Runs `terrasph run`. A failure while stepping still writes
+/// `summary.json` (with `end_reason: Failed`) and keeps the frames written.
+pub fn run(args: &RunArgs, verbosity: Verbosity) -> Result<(), CliError> {
+    let path = &args.scenario.scenario;
+    let scenario = load_scenario(&args.scenario)?;
+    let threads = configure_threads(args.threads);
+    let mut sim = build_simulation(path, &scenario)?;
+    let dir = args.out.clone().unwrap_or_else(|| default_out_dir(&scenario.name));
+    let output = prepare_output(&dir, &scenario)?;
+    log_setup(path, &scenario, &sim, threads, &dir);
+    let every = scenario.output.every;
+    let plan = OutputPlan { every, probe_every: scenario.output.probe_every.unwrap_or(every / 10.0) };
+    sim.attach_output(output, plan).context("cannot write the initial frame").map_err(CliError::bad_input)?;
+
+    let mut progress = Progress::new(Mode::choose(verbosity.quiet), sim.end_time, sim.particle_count());
+    let start = Instant::now();
+    let result = sim.run(|clock| {
+        progress.update(clock);
+        true
+    });
+    let wall_seconds = start.elapsed().as_secs_f64();
+    progress.finish();
+
+    let (end_reason, run_error) = match result {
+        Ok(reason) => (reason, None),
+        Err(e) => (EndReason::Failed(e.to_string()), Some(e)),
+    };
+    let summary = sim.summary(wall_seconds, end_reason);
+    let summary_path = dir.join("summary.json");
+    let written = terrasph_io::write_json(&summary_path, &summary);
+    if !verbosity.quiet {
+        print_summary(&summary, &dir);
+    }
+    match (run_error, written) {
+        (None, written) => written.map_err(CliError::bad_input),
+        (Some(e), written) => {
+            if let Err(w) = written {
+                let _ = writeln!(std::io::stderr(), "error: {w}");
+            }
+            Err(CliError::run_failed(e))
+        }
+    }
+}
+
+/// Creates the output folder and writes the resolved scenario to
+/// `scenario.ron` in it.
+fn prepare_output(dir: &Path, scenario: &Scenario) -> Result<OutputDir, CliError> {
+    let formats = Formats { vtu: scenario.output.vtu, csv: scenario.output.csv };
+    let output = OutputDir::create(dir, formats).map_err(CliError::bad_input)?;
+    let text = terrasph_scenario::to_ron_string(scenario);
+    terrasph_io::atomic_write(&dir.join("scenario.ron"), text.as_bytes()).map_err(CliError::bad_input)?;
+    Ok(output)
+}
+
+/// Sets the size of rayon's global pool: `--threads`, else
+/// `RAYON_NUM_THREADS`, else all cores. Returns the number of threads.
+fn configure_threads(requested: Option<NonZeroUsize>) -> usize {
+    let all_cores = || std::thread::available_parallelism().map_or(1, NonZeroUsize::get);
+    let n = match requested {
+        Some(n) => n.get(),
+        None => match std::env::var("RAYON_NUM_THREADS") {
+            Ok(v) => match v.trim().parse::<usize>() {
+                Ok(0) => all_cores(),
+                Ok(n) => n,
+                Err(_) => {
+                    tracing::warn!("ignoring RAYON_NUM_THREADS={v:?} (not a number); using all cores");
+                    all_cores()
+                }
+            },
+            Err(_) => all_cores(),
+        },
+    };
+    if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+        tracing::debug!("thread pool already set up: {e}");
+    }
+    rayon::current_num_threads()
+}
+
+/// `out/<name>`, with the name reduced to characters safe in a file name.
+pub fn default_out_dir(name: &str) -> PathBuf {
+    let safe: String =
+        name.chars().map(|c| if c.is_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect();
+    let safe = if safe.is_empty() || safe.chars().all(|c| c == '.') { "run".to_string() } else { safe };
+    Path::new("out").join(safe)
+}
+
+/// Logs what the run is about to do: particles, resolution, plugins and the
+/// material parameters actually used.
+fn log_setup(path: &Path, scenario: &Scenario, sim: &Simulation<DVec2>, threads: usize, dir: &Path) {
+    tracing::info!("scenario {} ({})", path.display(), scenario.name);
+    tracing::info!(
+        "{} particles, dx = {} m, h = {} m, end time {} s, {threads} thread(s)",
+        sim.particle_count(),
+        format_sig(scenario.resolution.dx),
+        format_sig(scenario.smoothing_length()),
+        sim.end_time
+    );
+    tracing::info!("plugins: {}", sim.plugins.join(", "));
+    for m in &sim.materials {
+        let b = m.b.map_or_else(String::new, |b| format!(", B = {b:.4e} Pa"));
+        let from = m.c0_from.map_or_else(String::new, |l| format!(" (c0 limited by {l:?})"));
+        tracing::info!(
+            "material {} ({}): rho0 = {} kg/m^3, c0 = {} m/s{b}{from}",
+            m.name,
+            m.phase,
+            format_sig(m.rho0),
+            format_sig(m.c0)
+        );
+    }
+    tracing::info!("output folder {}", dir.display());
+}
+
+/// Prints a few lines about the finished (or failed) run to stderr.
+fn print_summary(s: &Summary, dir: &Path) {
+    let how = match &s.end_reason {
+        EndReason::EndTime => "reached the end time",
+        EndReason::MaxSteps => "stopped at time.max_steps",
+        EndReason::Interrupted => "interrupted",
+        EndReason::Failed(_) => "FAILED",
+    };
+    let mut text = format!("{}: {how}\n", s.scenario);
+    let mut line = |k: &str, v: String| text.push_str(&format!("  {k:<15} {v}\n"));
+    line("particles", s.particles.to_string());
+    line("steps", s.steps.to_string());
+    line("simulated time", format!("{:.4} s", s.simulated_time));
+    line("wall time", format_duration(s.wall_time));
+    line("speed", format!("{:.2e} particle-steps/s", s.particle_steps_per_second));
+    if let (Some((lo, _)), Some((hi, _))) = (s.dt_min, s.dt_max) {
+        line("time step", format!("{lo:.3e} .. {hi:.3e} s"));
+    }
+    line("output", format!("{} ({} frames)", dir.display(), s.frames));
+    let _ = write!(std::io::stderr(), "{text}");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::default_out_dir;
+    use std::path::Path;
+
+    #[test]
+    fn out_dir_names_are_safe() {
+        assert_eq!(default_out_dir("dam_break"), Path::new("out/dam_break"));
+        assert_eq!(default_out_dir("a/b c"), Path::new("out/a_b_c"));
+        assert_eq!(default_out_dir(".."), Path::new("out/run"));
+        assert_eq!(default_out_dir(""), Path::new("out/run"));
+    }
+}
