@@ -17,6 +17,8 @@ pub enum StepLimit {
     Max,
     /// The scene's `time.dt_fixed` (no criterion applied).
     Fixed,
+    /// Shortened to land on the end time.
+    EndTime,
 }
 
 /// Running minimum over particles of the step criteria.
@@ -26,6 +28,21 @@ pub struct StepBound {
     pub dt: f64,
     /// Which criterion set it.
     pub limit: StepLimit,
+}
+
+impl StepLimit {
+    /// A phrase for messages.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            StepLimit::Cfl => "the sound-speed CFL condition (Eq. 48)",
+            StepLimit::Force => "the force condition (Eq. 49)",
+            StepLimit::Viscous => "the viscous condition (Eq. 50)",
+            StepLimit::Drag => "the seepage drag",
+            StepLimit::Max => "time.dt_max",
+            StepLimit::Fixed => "time.dt_fixed (a forced step)",
+            StepLimit::EndTime => "the end time",
+        }
+    }
 }
 
 impl StepBound {

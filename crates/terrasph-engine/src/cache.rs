@@ -9,6 +9,7 @@ use crate::components::*;
 use crate::config::SimConfig;
 use crate::materials::MaterialRegistry;
 use bevy_ecs::prelude::*;
+use rayon::prelude::*;
 use terrasph_core::{CellGrid, GridSpec, SymTensor, Vector};
 
 /// Per-material constants the hot loops need, indexed by `MaterialId.0`.
@@ -79,9 +80,7 @@ pub struct ParticleCache<V: Vector> {
     /// The neighbour grid.
     pub grid: CellGrid<V>,
     order: Vec<u32>,
-    rank: Vec<u32>,
-    tbl_pos: Vec<V>,
-    tbl_id: Vec<u64>,
+    table: TableCopy<V>,
 }
 
 impl<V: Vector> ParticleCache<V> {
@@ -113,9 +112,7 @@ impl<V: Vector> ParticleCache<V> {
             has_stress: false,
             grid,
             order: Vec::new(),
-            rank: Vec::new(),
-            tbl_pos: Vec::new(),
-            tbl_id: Vec::new(),
+            table: TableCopy::default(),
         })
     }
 
@@ -147,6 +144,9 @@ fn resize<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
 /// Stage `Neighbours`: sort the particles by (cell, id) and copy their state into the cache.
 /// Reads Position, ParticleId, Velocity, Mass, Density, Pressure, Stress, MaterialId;
 /// writes the [`ParticleCache`]. Sound speeds are filled by the material plugins.
+///
+/// The components are copied table by table (contiguous slices, in table order), sorted by
+/// an O(N) counting sort, then gathered into the sorted arrays with rayon.
 pub fn build_cache<V: Vector>(
     mut cache: ResMut<ParticleCache<V>>,
     registry: Res<MaterialRegistry>,
@@ -163,20 +163,35 @@ pub fn build_cache<V: Vector>(
     )>,
 ) {
     let cache = &mut *cache;
-    let n = query.iter().len();
-    cache.tbl_pos.clear();
-    cache.tbl_id.clear();
-    let mut max_entity = 0;
-    for (e, id, _, x, ..) in query.iter() {
-        cache.tbl_pos.push(cache.grid.wrap(x.0));
-        cache.tbl_id.push(id.0);
-        max_entity = max_entity.max(e.index_u32() as usize);
+    let t = &mut cache.table;
+    t.clear();
+    match query.contiguous_iter() {
+        Ok(tables) => {
+            for (e, id, m, x, v, mass, rho, p, s) in tables {
+                t.entity.extend_from_slice(e);
+                t.id.extend(id.iter().map(|c| c.0));
+                t.mat.extend(m.iter().map(|c| c.0));
+                t.pos.extend(x.iter().map(|c| c.0));
+                t.vel.extend(v.iter().map(|c| c.0));
+                t.mass.extend(mass.iter().map(|c| c.0));
+                t.rho.extend(rho.iter().map(|c| c.0));
+                t.p.extend(p.iter().map(|c| c.0));
+                t.stress.extend(s.iter().map(|c| c.0));
+            }
+        }
+        // Not reachable with the core components (all table-stored); kept for plugins that
+        // might store a queried component sparsely.
+        Err(_) => {
+            for (e, id, m, x, v, mass, rho, p, s) in query.iter() {
+                t.push(e, id.0, m.0, x.0, v.0, mass.0, rho.0, p.0, s.0);
+            }
+        }
     }
-    cache.grid.sort(&cache.tbl_pos, &cache.tbl_id, &mut cache.order);
-    resize(&mut cache.rank, n, 0);
-    for (i, &k) in cache.order.iter().enumerate() {
-        cache.rank[k as usize] = i as u32;
-    }
+    let n = t.pos.len();
+    let grid = &cache.grid;
+    t.pos.par_iter_mut().with_min_len(4096).for_each(|x| *x = grid.wrap(*x));
+    cache.grid.sort(&cache.table.pos, &cache.table.id, &mut cache.order);
+    let t = &cache.table;
     resize(&mut cache.entity, n, Entity::PLACEHOLDER);
     resize(&mut cache.id, n, 0);
     resize(&mut cache.mat, n, 0);
@@ -186,20 +201,25 @@ pub fn build_cache<V: Vector>(
     resize(&mut cache.rho, n, 0.0);
     resize(&mut cache.p, n, 0.0);
     resize(&mut cache.stress, n, SymTensor::ZERO);
-    if cache.lut.len() < max_entity + 1 {
-        cache.lut.resize(max_entity + 1, u32::MAX);
+    let order = &cache.order;
+    // Gather in sorted order, one array at a time (each a parallel, write-sequential loop).
+    fn gather<T: Copy + Send + Sync>(dst: &mut [T], src: &[T], order: &[u32]) {
+        dst.par_iter_mut().with_min_len(4096).zip(order.par_iter()).for_each(|(d, &k)| *d = src[k as usize]);
     }
-    for (k, (e, id, m, _, v, mass, rho, p, s)) in query.iter().enumerate() {
-        let i = cache.rank[k] as usize;
-        cache.entity[i] = e;
-        cache.id[i] = id.0;
-        cache.mat[i] = m.0;
-        cache.pos[i] = cache.tbl_pos[k];
-        cache.vel[i] = v.0;
-        cache.mass[i] = mass.0;
-        cache.rho[i] = rho.0;
-        cache.p[i] = p.0;
-        cache.stress[i] = s.0;
+    gather(&mut cache.entity, &t.entity, order);
+    gather(&mut cache.id, &t.id, order);
+    gather(&mut cache.mat, &t.mat, order);
+    gather(&mut cache.pos, &t.pos, order);
+    gather(&mut cache.vel, &t.vel, order);
+    gather(&mut cache.mass, &t.mass, order);
+    gather(&mut cache.rho, &t.rho, order);
+    gather(&mut cache.p, &t.p, order);
+    gather(&mut cache.stress, &t.stress, order);
+    let max_entity = cache.entity.iter().map(|e| e.index_u32() as usize + 1).max().unwrap_or(0);
+    if cache.lut.len() < max_entity {
+        cache.lut.resize(max_entity, u32::MAX);
+    }
+    for (i, e) in cache.entity.iter().enumerate() {
         cache.lut[e.index_u32() as usize] = i as u32;
     }
     cache.vel_visc.clone_from(&cache.vel);
@@ -228,8 +248,48 @@ pub fn build_cache<V: Vector>(
     }
 }
 
-/// Stage `Forces/WriteBack`: copy the cache's results into the components.
-/// Reads the [`ParticleCache`]; writes Acceleration, DensityRate, Density, Pressure, Stress.
+/// The components copied in table order (scratch of [`build_cache`]).
+#[derive(Debug, Default)]
+pub struct TableCopy<V: Vector> {
+    entity: Vec<Entity>,
+    id: Vec<u64>,
+    mat: Vec<u16>,
+    pos: Vec<V>,
+    vel: Vec<V>,
+    mass: Vec<f64>,
+    rho: Vec<f64>,
+    p: Vec<f64>,
+    stress: Vec<SymTensor>,
+}
+
+impl<V: Vector> TableCopy<V> {
+    fn clear(&mut self) {
+        self.entity.clear();
+        self.id.clear();
+        self.mat.clear();
+        self.pos.clear();
+        self.vel.clear();
+        self.mass.clear();
+        self.rho.clear();
+        self.p.clear();
+        self.stress.clear();
+    }
+    fn push(&mut self, e: Entity, id: u64, m: u16, x: V, v: V, mass: f64, rho: f64, p: f64, s: SymTensor) {
+        self.entity.push(e);
+        self.id.push(id);
+        self.mat.push(m);
+        self.pos.push(x);
+        self.vel.push(v);
+        self.mass.push(mass);
+        self.rho.push(rho);
+        self.p.push(p);
+        self.stress.push(s);
+    }
+}
+
+/// Stage `Forces/WriteBack`: copy the cache's results into the components, table by table
+/// with rayon. Reads the [`ParticleCache`]; writes Acceleration, DensityRate, Density,
+/// Pressure, Stress.
 pub fn write_back<V: Vector>(
     cache: Res<ParticleCache<V>>,
     mut query: Query<(
@@ -241,13 +301,38 @@ pub fn write_back<V: Vector>(
         &mut Stress,
     )>,
 ) {
-    for (e, mut a, mut drho, mut rho, mut p, mut s) in query.iter_mut() {
-        let i = cache.index_of(e);
-        let r = &cache.rates[i];
+    let c = &*cache;
+    let one = |e: &Entity,
+               a: &mut Acceleration<V>,
+               drho: &mut DensityRate,
+               rho: &mut Density,
+               p: &mut Pressure,
+               s: &mut Stress| {
+        let i = c.index_of(*e);
+        let r = &c.rates[i];
         a.0 = r.acc;
         drho.0 = r.drho;
-        rho.0 = cache.rho[i];
-        p.0 = cache.p[i];
-        s.0 = cache.stress[i];
+        rho.0 = c.rho[i];
+        p.0 = c.p[i];
+        s.0 = c.stress[i];
+    };
+    match query.contiguous_iter_mut() {
+        Ok(tables) => {
+            for (e, mut a, mut drho, mut rho, mut p, mut s) in tables {
+                e.par_iter()
+                    .zip(a.par_iter_mut())
+                    .zip(drho.par_iter_mut())
+                    .zip(rho.par_iter_mut())
+                    .zip(p.par_iter_mut())
+                    .zip(s.par_iter_mut())
+                    .with_min_len(4096)
+                    .for_each(|(((((e, a), drho), rho), p), s)| one(e, a, drho, rho, p, s));
+            }
+        }
+        Err(_) => {
+            for (e, mut a, mut drho, mut rho, mut p, mut s) in query.iter_mut() {
+                one(&e, &mut a, &mut drho, &mut rho, &mut p, &mut s);
+            }
+        }
     }
 }

@@ -57,6 +57,8 @@ pub struct SimClock {
     pub dt_largest: Option<(f64, StepLimit)>,
     /// What limited the last step.
     pub last_limit: Option<StepLimit>,
+    /// End time [s]: the last step is shortened to land on it.
+    pub stop_at: Option<f64>,
 }
 
 /// Why a run stopped early.

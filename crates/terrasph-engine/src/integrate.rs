@@ -62,8 +62,20 @@ pub fn choose_time_step<V: Vector>(
         }
         b
     };
+    // Land the last step on the end time (a step at most 1 % longer than the criterion
+    // allows is taken rather than leaving a sliver).
+    let mut bound = bound;
+    if let Some(end) = clock.stop_at {
+        let left = end - clock.time;
+        if left > 0.0 && left <= 1.01 * bound.dt {
+            bound = StepBound { dt: left, limit: StepLimit::EndTime };
+        }
+    }
     clock.dt = bound.dt;
     clock.last_limit = Some(bound.limit);
+    if bound.limit == StepLimit::EndTime {
+        return;
+    }
     if clock.dt_min.is_none_or(|(d, _)| bound.dt < d) {
         clock.dt_min = Some((bound.dt, bound.limit));
     }
@@ -72,9 +84,10 @@ pub fn choose_time_step<V: Vector>(
     }
 }
 
-/// System: the leap-frog update of every moving particle. Reads Acceleration, DensityRate,
-/// MaterialId and the clock; writes Position, Velocity, HalfVelocity, Density, HalfDensity.
-/// Boundary particles keep their position; their density comes from the boundary plugin.
+/// System: the leap-frog update of every moving particle, table by table with rayon.
+/// Reads Acceleration, DensityRate, MaterialId and the clock; writes Position, Velocity,
+/// HalfVelocity, Density, HalfDensity. Boundary particles keep their position; their density
+/// comes from the boundary plugin.
 pub fn leapfrog<V: Vector>(
     clock: Res<SimClock>,
     registry: Res<MaterialRegistry>,
@@ -93,18 +106,49 @@ pub fn leapfrog<V: Vector>(
 ) {
     let dt = clock.dt;
     let kick = 0.5 * (clock.dt_prev + dt);
-    let mats = registry.entries();
+    let moving: Vec<bool> = registry.entries().iter().map(|m| !m.boundary).collect();
     let continuity = config.density == crate::config::DensityMode::Continuity;
-    for (m, mut x, mut v, mut vh, mut rho, mut rhoh, a, drho) in query.iter_mut() {
-        if mats[m.0 as usize].boundary {
-            continue;
+    let grid = &cache.grid;
+    let one = |m: &MaterialId,
+               x: &mut Position<V>,
+               v: &mut Velocity<V>,
+               vh: &mut HalfVelocity<V>,
+               rho: &mut Density,
+               rhoh: &mut HalfDensity,
+               a: &Acceleration<V>,
+               drho: &DensityRate| {
+        if !moving[m.0 as usize] {
+            return;
         }
         vh.0 += a.0 * kick;
-        x.0 = cache.grid.wrap(x.0 + vh.0 * dt);
+        x.0 = grid.wrap(x.0 + vh.0 * dt);
         v.0 = vh.0 + a.0 * (0.5 * dt);
         if continuity {
             rhoh.0 += drho.0 * kick;
             rho.0 = rhoh.0 + drho.0 * (0.5 * dt);
+        }
+    };
+    match query.contiguous_iter_mut() {
+        Ok(tables) => {
+            for (m, mut x, mut v, mut vh, mut rho, mut rhoh, a, drho) in tables {
+                m.par_iter()
+                    .zip(x.par_iter_mut())
+                    .zip(v.par_iter_mut())
+                    .zip(vh.par_iter_mut())
+                    .zip(rho.par_iter_mut())
+                    .zip(rhoh.par_iter_mut())
+                    .zip(a.par_iter())
+                    .zip(drho.par_iter())
+                    .with_min_len(4096)
+                    .for_each(|(((((((m, x), v), vh), rho), rhoh), a), drho)| {
+                        one(m, x, v, vh, rho, rhoh, a, drho)
+                    });
+            }
+        }
+        Err(_) => {
+            for (m, mut x, mut v, mut vh, mut rho, mut rhoh, a, drho) in query.iter_mut() {
+                one(m, &mut x, &mut v, &mut vh, &mut rho, &mut rhoh, a, drho);
+            }
         }
     }
 }
@@ -129,41 +173,62 @@ pub fn watchdog<V: Vector>(
     }
     if !clock.dt.is_finite() || clock.dt <= 0.0 {
         *status = RunStatus::Failed(format!(
-            "step {}, t = {:.6} s: the time step is {} s (limited by {:?}); the scene is unstable",
-            clock.step, clock.time, clock.dt, clock.last_limit
+            "step {}, t = {:.6} s: the time step is {} s (limited by {}); the scene is unstable",
+            clock.step,
+            clock.time,
+            clock.dt,
+            limit_text(clock.last_limit)
         ));
         return;
     }
-    let mut bad: Vec<(u64, String)> = Vec::new();
-    for (id, x, v, rho) in query.iter() {
+    let check = |id: &ParticleId, x: &Position<V>, v: &Velocity<V>, rho: &Density| -> Option<(u64, String)> {
         let problem = if !x.0.is_finite_vec() || !v.0.is_finite_vec() || !rho.0.is_finite() {
-            Some(format!("non-finite state (x = {:?}, v = {:?}, rho = {})", x.0, v.0, rho.0))
+            Some(format!("has a non-finite state (x = {:?}, v = {:?}, rho = {})", x.0, v.0, rho.0))
         } else if (0..V::DIM).any(|a| {
             config.periodic[a].is_none()
                 && (x.0.get(a) < config.domain_min.get(a) || x.0.get(a) > config.domain_max.get(a))
         }) {
             Some(format!("left the domain at {:?}", x.0))
         } else if rho.0 <= 0.0 {
-            Some(format!("density {} kg/m^3", rho.0))
+            Some(format!("has density {} kg/m^3", rho.0))
         } else {
             None
         };
-        if let Some(p) = problem {
-            bad.push((id.0, p));
-        }
-    }
+        problem.map(|p| (id.0, p))
+    };
+    let mut bad: Vec<(u64, String)> = match query.contiguous_iter() {
+        Ok(tables) => tables
+            .flat_map(|(id, x, v, rho)| {
+                id.par_iter()
+                    .zip(x.par_iter())
+                    .zip(v.par_iter())
+                    .zip(rho.par_iter())
+                    .with_min_len(4096)
+                    .filter_map(|(((id, x), v), rho)| check(id, x, v, rho))
+                    .collect::<Vec<_>>()
+            })
+            .collect(),
+        Err(_) => query.iter().filter_map(|(id, x, v, rho)| check(id, x, v, rho)).collect(),
+    };
     if !bad.is_empty() {
         bad.sort_by_key(|b| b.0);
         let first = &bad[0];
         *status = RunStatus::Failed(format!(
-            "step {}, t = {:.6} s: {} particle(s) failed; particle {} {}. Likely cause: the time step is too large for the stiffness or the resolution is too coarse (last dt = {:.3e} s, limited by {:?})",
+            "step {}, t = {:.6} s: {} particle(s) failed; particle {} {}. Likely cause: the time step is too large for the stiffness or the resolution is too coarse (last dt = {:.3e} s, limited by {})",
             clock.step,
             clock.time,
             bad.len(),
             first.0,
             first.1,
             clock.dt,
-            clock.last_limit
+            limit_text(clock.last_limit)
         ));
+    }
+}
+
+fn limit_text(l: Option<StepLimit>) -> String {
+    match l {
+        Some(l) => l.describe().to_string(),
+        None => "nothing yet".to_string(),
     }
 }

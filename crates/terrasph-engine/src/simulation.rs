@@ -330,6 +330,7 @@ impl<V: Vector> Scene<V> {
         let particle_count = all_points.len();
         world.insert_resource(config);
         world.insert_resource(cache);
+        world.insert_resource(SimClock { stop_at: Some(scene.end_time), ..SimClock::default() });
         world.insert_resource(ProbeSet {
             probes: scene.probes.clone(),
             wall_of_id,
@@ -502,7 +503,7 @@ impl<V: Vector> Simulation<V> {
                 return Ok(r);
             }
             if let Err(e) = self.step() {
-                let _ = crate::output::write_frame_now::<V>(&mut self.world);
+                // flush() writes the state at failure as a last frame (once) and the probes.
                 let _ = self.flush();
                 return Err(e);
             }
