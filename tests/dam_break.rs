@@ -33,7 +33,8 @@ fn dam_break_front_is_between_koshizuka_oka_and_25_percent_ahead() {
     let dx = l / std::env::var("LDX").map(|v| v.parse::<f64>().unwrap()).unwrap_or(30.0);
     let tscale = (2.0 * 9.81 / l).sqrt();
     let t_end = 2.6 / tscale;
-    let mut sim = common::build("dam_break.ron", &[&format!("resolution.dx={dx}"), &format!("time.end={t_end}")]);
+    let mut sim =
+        common::build("dam_break.ron", &[&format!("resolution.dx={dx}"), &format!("time.end={t_end}")]);
     sim.record_probes(0.02 / tscale);
     sim.run(|_| true).unwrap();
     let ko = series("dam_break_front_koshizuka_oka.csv");

@@ -59,7 +59,14 @@ fn final_state(threads: usize) -> Vec<(u64, [u64; 2], [u64; 2], u64)> {
         sim.run(|_| true).unwrap();
         sim.particles()
             .iter()
-            .map(|p| (p.id, [p.x.x.to_bits(), p.x.y.to_bits()], [p.v.x.to_bits(), p.v.y.to_bits()], p.rho.to_bits()))
+            .map(|p| {
+                (
+                    p.id,
+                    [p.x.x.to_bits(), p.x.y.to_bits()],
+                    [p.v.x.to_bits(), p.v.y.to_bits()],
+                    p.rho.to_bits(),
+                )
+            })
             .collect()
     })
 }
@@ -108,7 +115,8 @@ fn three_dimensional_still_water_stays_still() {
     // The same source instantiated with DVec3: a box of water on a floor with side walls.
     let dx = 0.04;
     let mut scene = Scene::<DVec3>::new("box3d", dx);
-    let w = scene.add_material("water", MaterialSpec::Water(WaterSpec { alpha: 0.05, ..WaterSpec::default() }));
+    let w =
+        scene.add_material("water", MaterialSpec::Water(WaterSpec { alpha: 0.05, ..WaterSpec::default() }));
     let (lx, ly, lz) = (0.32, 0.32, 0.32);
     scene.add_box(w, DVec3::ZERO, DVec3::new(lx, ly, lz), DVec3::ZERO, true);
     let mut points = Vec::new();
@@ -148,12 +156,20 @@ fn three_dimensional_still_water_stays_still() {
     // 8 particles across), then settle (1 % after 600 steps, 0.3 s).
     let (vmax, vrms) = speeds(&mut sim);
     assert!(worst < 0.05 * vref, "3D still water reached {:.2} % of sqrt(gH)", 100.0 * worst / vref);
-    assert!(vmax < 0.02 * vref, "3D still water moves at {:.2} % of sqrt(gH) after 600 steps", 100.0 * vmax / vref);
+    assert!(
+        vmax < 0.02 * vref,
+        "3D still water moves at {:.2} % of sqrt(gH) after 600 steps",
+        100.0 * vmax / vref
+    );
     assert!(vrms < 0.005 * vref, "3D rms speed {:.2} % of sqrt(gH)", 100.0 * vrms / vref);
     let ps = sim.particles();
     let water: Vec<_> = ps.iter().filter(|p| p.material.0 == 0).collect();
     for p in &water {
-        assert!(p.x.x > 0.0 && p.x.x < lx && p.x.z > 0.0 && p.x.z < lz && p.x.y > 0.0, "particle through a wall at {:?}", p.x);
+        assert!(
+            p.x.x > 0.0 && p.x.x < lx && p.x.z > 0.0 && p.x.z < lz && p.x.y > 0.0,
+            "particle through a wall at {:?}",
+            p.x
+        );
     }
     // bottom pressure near rho g H
     let bottom: Vec<_> = water.iter().filter(|p| p.x.y < dx).collect();

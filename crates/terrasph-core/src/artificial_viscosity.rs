@@ -1,6 +1,6 @@
 //! Monaghan's artificial viscosity (Bui et al. 2007, Eqs. 38–40).
 
-/// Parameters α, β of Eq. 38 [-] (the paper: water 0.01/1… terrasph default 0.01/0; soil 1/1).
+/// Parameters α, β of Eq. 38 \[-\] (the paper: water 0.01/1… terrasph default 0.01/0; soil 1/1).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct ArtificialViscosity {
     /// Linear (bulk) coefficient α.
@@ -13,10 +13,10 @@ pub struct ArtificialViscosity {
 pub const EPS: f64 = 0.01;
 
 impl ArtificialViscosity {
-    /// Π_ij [m²/s²·(m³/kg)… i.e. Pa·m³/kg² times ρ] of Eq. 38:
+    /// Π_ij \[m²/s²·(m³/kg)… i.e. Pa·m³/kg² times ρ\] of Eq. 38:
     /// Π_ij = (−α c̄ φ + β φ²)/ρ̄ where v_ij·x_ij < 0, else 0;
-    /// φ = h̄ v_ij·x_ij/(r² + ε h̄²) (Eq. 39). `vx` = v_ij·x_ij [m²/s], `r2` = r_ij² [m²],
-    /// c̄, ρ̄, h̄ pair averages [m/s, kg/m³, m]. Enters the momentum sum like σ/ρ² (Eq. 22).
+    /// φ = h̄ v_ij·x_ij/(r² + ε h̄²) (Eq. 39). `vx` = v_ij·x_ij \[m²/s\], `r2` = r_ij² \[m²\],
+    /// c̄, ρ̄, h̄ pair averages \[m/s, kg/m³, m\]. Enters the momentum sum like σ/ρ² (Eq. 22).
     #[inline(always)]
     pub fn pi(&self, vx: f64, r2: f64, c_bar: f64, rho_bar: f64, h_bar: f64) -> f64 {
         let phi = h_bar * vx.min(0.0) / (r2 + EPS * h_bar * h_bar);

@@ -1,13 +1,13 @@
 //! Equations of state for the weakly compressible water (Bui et al. 2007, Eqs. 24–25).
 
-/// Tait equation of state p = B [(ρ/ρ₀)^γ − 1] (Bui et al. 2007, Eq. 24).
+/// Tait equation of state p = B \[(ρ/ρ₀)^γ − 1\] (Bui et al. 2007, Eq. 24).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tait {
-    /// Reference density ρ₀ [kg/m³].
+    /// Reference density ρ₀ \[kg/m³\].
     pub rho0: f64,
-    /// Stiffness B [Pa].
+    /// Stiffness B \[Pa\].
     pub b: f64,
-    /// Exponent γ_T [-] (7 for water).
+    /// Exponent γ_T \[-\] (7 for water).
     pub gamma: f64,
 }
 
@@ -16,22 +16,22 @@ impl Tait {
     pub fn from_sound_speed(rho0: f64, c0: f64, gamma: f64) -> Self {
         Tait { rho0, b: rho0 * c0 * c0 / gamma, gamma }
     }
-    /// Pressure p(ρ) [Pa] (Eq. 24).
+    /// Pressure p(ρ) \[Pa\] (Eq. 24).
     #[inline(always)]
     pub fn pressure(&self, rho: f64) -> f64 {
         self.b * (pow(rho / self.rho0, self.gamma) - 1.0)
     }
-    /// Density for a given pressure, the inverse of Eq. 24 [kg/m³]; used to start water
+    /// Density for a given pressure, the inverse of Eq. 24 \[kg/m³\]; used to start water
     /// from the hydrostatic density ρ(z) for p = ρ₀ g z (PHYSICS.md, Water).
     #[inline]
     pub fn density(&self, p: f64) -> f64 {
         self.rho0 * (1.0 + p / self.b).max(1e-12).powf(1.0 / self.gamma)
     }
-    /// Reference sound speed c₀ = √(γ B / ρ₀) [m/s].
+    /// Reference sound speed c₀ = √(γ B / ρ₀) \[m/s\].
     pub fn c0(&self) -> f64 {
         (self.gamma * self.b / self.rho0).sqrt()
     }
-    /// Local sound speed c = c₀ (ρ/ρ₀)^((γ−1)/2) [m/s].
+    /// Local sound speed c = c₀ (ρ/ρ₀)^((γ−1)/2) \[m/s\].
     #[inline(always)]
     pub fn sound_speed(&self, rho: f64) -> f64 {
         self.c0() * pow(rho / self.rho0, 0.5 * (self.gamma - 1.0))
@@ -47,17 +47,17 @@ fn pow(x: f64, e: f64) -> f64 {
 /// Inputs of the sound-speed rule of PHYSICS.md (Fix on Eq. 25).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SoundSpeedRule {
-    /// Typical speed V_typ [m/s], if the scene states one.
+    /// Typical speed V_typ \[m/s\], if the scene states one.
     pub typical_speed: Option<f64>,
-    /// Deepest water H [m].
+    /// Deepest water H \[m\].
     pub depth: f64,
-    /// |g| [m/s²].
+    /// |g| \[m/s²\].
     pub gravity: f64,
-    /// Body force per unit mass F other than gravity [m/s²] (Morris et al. 1997).
+    /// Body force per unit mass F other than gravity \[m/s²\] (Morris et al. 1997).
     pub body_force: f64,
-    /// Kinematic viscosity ν = μ/ρ [m²/s].
+    /// Kinematic viscosity ν = μ/ρ \[m²/s\].
     pub kinematic_viscosity: f64,
-    /// Length scale L [m] of the flow (the water body's smallest extent).
+    /// Length scale L \[m\] of the flow (the water body's smallest extent).
     pub length: f64,
 }
 
@@ -75,7 +75,7 @@ pub enum SoundSpeedLimit {
 }
 
 impl SoundSpeedRule {
-    /// c₀ = max(10 max(V_typ, √(2 g H)), √(ν V/(0.01 L)), √(F L/0.01)) [m/s], and which term won.
+    /// c₀ = max(10 max(V_typ, √(2 g H)), √(ν V/(0.01 L)), √(F L/0.01)) \[m/s\], and which term won.
     /// V in Morris's viscous term is V_typ if given, else the free-fall speed √(2gH) if g > 0,
     /// else F L²/(8ν) (the peak speed of a Poiseuille flow driven by F across L).
     pub fn c0(&self) -> (f64, SoundSpeedLimit) {

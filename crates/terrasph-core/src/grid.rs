@@ -13,14 +13,14 @@ use crate::Vector;
 /// A periodic axis: particles leaving at `max` re-enter at `min`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PeriodicAxis {
-    /// Lower bound of the period [m].
+    /// Lower bound of the period \[m\].
     pub min: f64,
-    /// Upper bound of the period [m].
+    /// Upper bound of the period \[m\].
     pub max: f64,
 }
 
 impl PeriodicAxis {
-    /// Period length [m].
+    /// Period length \[m\].
     pub fn length(&self) -> f64 {
         self.max - self.min
     }
@@ -32,13 +32,13 @@ pub const REACH: usize = 2;
 /// Grid geometry: a fixed box (the scene's domain), cell size ≥ support radius / [`REACH`].
 #[derive(Clone, Debug)]
 pub struct GridSpec<V: Vector> {
-    /// Lower corner of the box [m].
+    /// Lower corner of the box \[m\].
     pub min: V,
-    /// Upper corner of the box [m].
+    /// Upper corner of the box \[m\].
     pub max: V,
     /// Periodic axes (None = bounded).
     pub periodic: [Option<PeriodicAxis>; 3],
-    /// Kernel support radius (2h) [m].
+    /// Kernel support radius (2h) \[m\].
     pub support: f64,
 }
 
@@ -74,9 +74,9 @@ pub enum GridError {
     PeriodTooShort {
         /// Axis index.
         axis: usize,
-        /// Period length [m].
+        /// Period length \[m\].
         length: f64,
-        /// Needed length [m].
+        /// Needed length \[m\].
         needed: f64,
     },
 }

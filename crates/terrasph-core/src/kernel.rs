@@ -18,23 +18,23 @@ pub enum KernelKind {
 
 /// A radial SPH kernel W(r, h) of compact support 2h.
 pub trait Kernel: Copy + Send + Sync + 'static {
-    /// Build the kernel for smoothing length `h` [m] in `dim` dimensions.
+    /// Build the kernel for smoothing length `h` \[m\] in `dim` dimensions.
     fn new(h: f64, dim: usize) -> Self;
-    /// Smoothing length h [m].
+    /// Smoothing length h \[m\].
     fn h(&self) -> f64;
-    /// Support radius 2h [m].
+    /// Support radius 2h \[m\].
     fn support(&self) -> f64 {
         2.0 * self.h()
     }
-    /// W(r) [1/m^dim].
+    /// W(r) \[1/m^dim\].
     fn w(&self, r: f64) -> f64;
-    /// (1/r) ∂W/∂r [1/m^(dim+2)], so that ∇_i W_ij = x_ij · grad_factor(r_ij).
+    /// (1/r) ∂W/∂r \[1/m^(dim+2)\], so that ∇_i W_ij = x_ij · grad_factor(r_ij).
     /// Finite at r → 0.
     fn grad_factor(&self, r: f64) -> f64;
 }
 
 /// Cubic spline, Bui et al. (2007) Eq. 5, R = r/h:
-/// W = α_d [ (2 − R)₊³ / 6 − 4 (1 − R)₊³ / 6 ], which is 2/3 − R² + R³/2 on [0, 1) and
+/// W = α_d \[ (2 − R)₊³ / 6 − 4 (1 − R)₊³ / 6 \], which is 2/3 − R² + R³/2 on [0, 1) and
 /// (2 − R)³/6 on [1, 2); α_d = 1/h, 15/(7π h²), 3/(2π h³) in 1D, 2D, 3D.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CubicSpline {

@@ -24,7 +24,7 @@ pub enum StepLimit {
 /// Running minimum over particles of the step criteria.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepBound {
-    /// Smallest allowed Δt so far [s].
+    /// Smallest allowed Δt so far \[s\].
     pub dt: f64,
     /// Which criterion set it.
     pub limit: StepLimit,
@@ -61,7 +61,7 @@ impl StepBound {
 }
 
 /// Δt bound of one particle: CFL (Eq. 48) with Monaghan's artificial-viscosity correction,
-/// force (Eq. 49) and viscous (Eq. 50) criteria. Units: h [m], c [m/s], |a| [m/s²], ν [m²/s].
+/// force (Eq. 49) and viscous (Eq. 50) criteria. Units: h \[m\], c \[m/s\], |a| \[m/s²\], ν \[m²/s\].
 #[inline]
 pub fn particle_bound(
     cfl: f64,

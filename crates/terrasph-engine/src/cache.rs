@@ -23,18 +23,18 @@ pub struct PairMaterial {
     pub group: u8,
     /// Boundary (wall) particle: fixed, takes part in every group's sums.
     pub boundary: bool,
-    /// Dynamic viscosity for the laminar term of Morris et al. (1997) [Pa·s]; 0 = off.
+    /// Dynamic viscosity for the laminar term of Morris et al. (1997) \[Pa·s\]; 0 = off.
     pub morris_mu: f64,
 }
 
 /// Rates produced by the force stage for one particle.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Rates<V: Vector> {
-    /// Acceleration [m/s²].
+    /// Acceleration \[m/s²\].
     pub acc: V,
-    /// Density rate [kg/m³/s].
+    /// Density rate \[kg/m³/s\].
     pub drho: f64,
-    /// Largest |φ_ij| of Eq. 39 over the particle's pairs [m/s], for the CFL of Eq. 48.
+    /// Largest |φ_ij| of Eq. 39 over the particle's pairs \[m/s\], for the CFL of Eq. 48.
     pub max_phi: f64,
 }
 
@@ -47,22 +47,22 @@ pub struct ParticleCache<V: Vector> {
     pub id: Vec<u64>,
     /// Material index.
     pub mat: Vec<u16>,
-    /// Position [m] (wrapped into periodic boxes).
+    /// Position \[m\] (wrapped into periodic boxes).
     pub pos: Vec<V>,
-    /// Velocity vⁿ [m/s].
+    /// Velocity vⁿ \[m/s\].
     pub vel: Vec<V>,
-    /// Velocity used in viscous terms [m/s]: vⁿ, or for wall particles the no-slip
+    /// Velocity used in viscous terms \[m/s\]: vⁿ, or for wall particles the no-slip
     /// extrapolation 2 v_w − ṽ (Adami et al. 2012).
     pub vel_visc: Vec<V>,
-    /// Mass [kg, or kg/m in 2D].
+    /// Mass \[kg, or kg/m in 2D\].
     pub mass: Vec<f64>,
-    /// Density [kg/m³].
+    /// Density \[kg/m³\].
     pub rho: Vec<f64>,
-    /// Pressure [Pa].
+    /// Pressure \[Pa\].
     pub p: Vec<f64>,
-    /// Sound speed [m/s].
+    /// Sound speed \[m/s\].
     pub c: Vec<f64>,
-    /// Deviatoric / extra stress [Pa].
+    /// Deviatoric / extra stress \[Pa\].
     pub stress: Vec<SymTensor>,
     /// Outputs of the force stage.
     pub rates: Vec<Rates<V>>,

@@ -15,48 +15,48 @@ pub struct ParticleId(pub u64);
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct MaterialId(pub u16);
 
-/// Position xⁿ [m].
+/// Position xⁿ \[m\].
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Position<V: Vector>(pub V);
 
-/// Velocity vⁿ at the full step [m/s] (predicted by the leap-frog, used by the rates).
+/// Velocity vⁿ at the full step \[m/s\] (predicted by the leap-frog, used by the rates).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Velocity<V: Vector>(pub V);
 
-/// Leap-frog half-step velocity v^{n−½} [m/s] (PHYSICS.md, Time integration).
+/// Leap-frog half-step velocity v^{n−½} \[m/s\] (PHYSICS.md, Time integration).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct HalfVelocity<V: Vector>(pub V);
 
-/// Acceleration aⁿ = Dv/Dt [m/s²] (Eq. 22 plus body and boundary forces).
+/// Acceleration aⁿ = Dv/Dt \[m/s²\] (Eq. 22 plus body and boundary forces).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Acceleration<V: Vector>(pub V);
 
-/// Mass [kg] in 3D, [kg/m] per metre of thickness in 2D.
+/// Mass \[kg\] in 3D, \[kg/m\] per metre of thickness in 2D.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Mass(pub f64);
 
-/// Density ρⁿ [kg/m³].
+/// Density ρⁿ \[kg/m³\].
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Density(pub f64);
 
-/// Leap-frog half-step density ρ^{n−½} [kg/m³].
+/// Leap-frog half-step density ρ^{n−½} \[kg/m³\].
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct HalfDensity(pub f64);
 
-/// Density rate Dρ/Dt [kg/m³/s] (continuity, Eq. 19).
+/// Density rate Dρ/Dt \[kg/m³/s\] (continuity, Eq. 19).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct DensityRate(pub f64);
 
-/// Pressure p [Pa] (compression positive): the EOS (Eq. 24) for water, −tr σ/3 for soil.
+/// Pressure p \[Pa\] (compression positive): the EOS (Eq. 24) for water, −tr σ/3 for soil.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Pressure(pub f64);
 
-/// Deviatoric (extra) stress s [Pa], so σ = −p δ + s (Eq. 26): the viscous τ (Eq. 15) for
+/// Deviatoric (extra) stress s \[Pa\], so σ = −p δ + s (Eq. 26): the viscous τ (Eq. 15) for
 /// water, the deviator of the soil stress. Full 3×3: plane strain needs s_zz.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Default)]
 pub struct Stress(pub SymTensor);
 
-/// Initial position x⁰ [m], for displacement output.
+/// Initial position x⁰ \[m\], for displacement output.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct InitialPosition<V: Vector>(pub V);
 

@@ -16,25 +16,25 @@ pub enum DensityMode {
 /// Scene-wide numerical settings.
 #[derive(Resource, Clone, Debug)]
 pub struct SimConfig<V: Vector> {
-    /// Initial particle spacing dx [m].
+    /// Initial particle spacing dx \[m\].
     pub dx: f64,
-    /// Smoothing length h [m].
+    /// Smoothing length h \[m\].
     pub h: f64,
     /// Kernel.
     pub kernel: KernelKind,
     /// Density by continuity or summation.
     pub density: DensityMode,
-    /// Gravity (or any uniform body force per unit mass) [m/s²].
+    /// Gravity (or any uniform body force per unit mass) \[m/s²\].
     pub gravity: V,
-    /// Courant factor C of Eqs. 48–49 [-].
+    /// Courant factor C of Eqs. 48–49 \[-\].
     pub cfl: f64,
-    /// Largest allowed step [s].
+    /// Largest allowed step \[s\].
     pub dt_max: Option<f64>,
-    /// A forced fixed step [s] (no criterion applied: for watchdog tests).
+    /// A forced fixed step \[s\] (no criterion applied: for watchdog tests).
     pub dt_fixed: Option<f64>,
-    /// Lower corner of the domain [m]: particles leaving it end the run.
+    /// Lower corner of the domain \[m\]: particles leaving it end the run.
     pub domain_min: V,
-    /// Upper corner of the domain [m].
+    /// Upper corner of the domain \[m\].
     pub domain_max: V,
     /// Periodic axes.
     pub periodic: [Option<terrasph_core::PeriodicAxis>; 3],
@@ -43,13 +43,13 @@ pub struct SimConfig<V: Vector> {
 /// Time of the simulation.
 #[derive(Resource, Clone, Debug, Default, Serialize)]
 pub struct SimClock {
-    /// Simulated time tⁿ [s].
+    /// Simulated time tⁿ \[s\].
     pub time: f64,
     /// Steps taken.
     pub step: u64,
-    /// Δtⁿ of the step in progress (set in `Integrate`) [s].
+    /// Δtⁿ of the step in progress (set in `Integrate`) \[s\].
     pub dt: f64,
-    /// Δt of the previous step [s] (0 before the first: the leap-frog start-up).
+    /// Δt of the previous step \[s\] (0 before the first: the leap-frog start-up).
     pub dt_prev: f64,
     /// Smallest Δt so far and what limited it.
     pub dt_min: Option<(f64, StepLimit)>,
@@ -57,7 +57,7 @@ pub struct SimClock {
     pub dt_largest: Option<(f64, StepLimit)>,
     /// What limited the last step.
     pub last_limit: Option<StepLimit>,
-    /// End time [s]: the last step is shortened to land on it.
+    /// End time \[s\]: the last step is shortened to land on it.
     pub stop_at: Option<f64>,
 }
 

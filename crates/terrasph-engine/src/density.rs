@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use terrasph_core::{CubicSpline, Kernel, KernelKind, Vector, WendlandC2};
 
 /// System: ρ_i = Σ_j m_j W_ij over the particle's own group and the boundary (self
-/// included) [kg/m³] (Monaghan 1992). Reads cache positions and masses; writes cache density
+/// included) \[kg/m³\] (Monaghan 1992). Reads cache positions and masses; writes cache density
 /// of non-boundary particles.
 pub fn summation_density<V: Vector>(mut cache: ResMut<ParticleCache<V>>, config: Res<SimConfig<V>>) {
     match config.kernel {

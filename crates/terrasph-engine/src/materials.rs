@@ -16,13 +16,13 @@ pub struct MaterialInfo {
     pub name: String,
     /// Phase name written to the output (`water`, `soil`, `wall`, or a plugin's own).
     pub phase: String,
-    /// Reference density ρ₀ [kg/m³].
+    /// Reference density ρ₀ \[kg/m³\].
     pub rho0: f64,
-    /// Reference sound speed c₀ [m/s] (Eq. 25 with the PHYSICS.md fix, or the soil P-wave speed).
+    /// Reference sound speed c₀ \[m/s\] (Eq. 25 with the PHYSICS.md fix, or the soil P-wave speed).
     pub c0: f64,
     /// Artificial viscosity α, β (Eqs. 38–40).
     pub viscosity: ArtificialViscosity,
-    /// Kinematic viscosity ν = μ/ρ₀ [m²/s], for the time step (Eq. 50).
+    /// Kinematic viscosity ν = μ/ρ₀ \[m²/s\], for the time step (Eq. 50).
     pub nu: f64,
     /// Particles interact through the core pair pass only within one group (and with
     /// boundary particles): in the two-phase model water and soil are separate phases

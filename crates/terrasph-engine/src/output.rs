@@ -16,9 +16,9 @@ use terrasph_io::{CsvSeries, Field, FieldData, Frame, OutputDir};
 /// When to write.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OutputPlan {
-    /// Frame interval [s].
+    /// Frame interval \[s\].
     pub every: f64,
-    /// Probe sampling interval [s].
+    /// Probe sampling interval \[s\].
     pub probe_every: f64,
 }
 
@@ -31,9 +31,9 @@ pub struct OutputState {
     pub plan: Option<OutputPlan>,
     /// The probe time series (`probes.csv`).
     pub probes_csv: Option<CsvSeries>,
-    /// Next frame time [s].
+    /// Next frame time \[s\].
     pub next_frame: f64,
-    /// Next probe time [s].
+    /// Next probe time \[s\].
     pub next_probe: f64,
     /// Frames written.
     pub frames_written: usize,

@@ -1,8 +1,8 @@
 //! The core pair pass, stage [`crate::ForcesSet::Pairs`]: for every non-boundary particle,
 //! in one loop over its neighbours (same interaction group, or boundary):
-//! - continuity, Dρ_i/Dt = Σ_j m_j v_ij · ∇_i W_ij (Bui et al. 2007, Eq. 19) [kg/m³/s];
+//! - continuity, Dρ_i/Dt = Σ_j m_j v_ij · ∇_i W_ij (Bui et al. 2007, Eq. 19) \[kg/m³/s\];
 //! - momentum, Dv_i/Dt = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j² − Π_ij δ) · ∇_i W_ij + g (Eq. 22 with
-//!   the artificial viscosity Π of Eqs. 38–40; σ = −p δ + s, Eq. 26) [m/s²];
+//!   the artificial viscosity Π of Eqs. 38–40; σ = −p δ + s, Eq. 26) \[m/s²\];
 //! - optionally the laminar viscosity of Morris, Fox & Zhu (1997, Eq. 8),
 //!   Σ_j m_j (μ_i + μ_j) x_ij·∇_i W_ij / (ρ_i ρ_j (r_ij² + 0.01 h²)) v_ij.
 //!
@@ -44,15 +44,15 @@ fn stress_dot<V: Vector>(s: &SymTensor, g: V) -> V {
 /// checks and indexing into separate arrays).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct NeighbourRecord<V: Vector> {
-    /// Velocity [m/s].
+    /// Velocity \[m/s\].
     pub v: V,
     /// Mass.
     pub m: f64,
-    /// Density [kg/m³].
+    /// Density \[kg/m³\].
     pub rho: f64,
-    /// p/ρ² [Pa m⁶/kg²].
+    /// p/ρ² \[Pa m⁶/kg²\].
     pub pr2: f64,
-    /// Sound speed [m/s].
+    /// Sound speed \[m/s\].
     pub c: f64,
     /// Material index.
     pub mat: u32,

@@ -1,6 +1,6 @@
 //! Probes: time series of point values, water levels, wall forces and the surge front,
 //! evaluated on the particle cache (the state at the start of the step just taken).
-//! Forces in 2D are per metre of thickness [N/m].
+//! Forces in 2D are per metre of thickness \[N/m\].
 
 use crate::cache::ParticleCache;
 use crate::walls::RepulsiveSegment;
@@ -10,16 +10,16 @@ use terrasph_core::{CubicSpline, Kernel, KernelKind, Vector, WendlandC2};
 /// What a probe measures.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ProbeKind<V: Vector> {
-    /// Pressure at a point, Shepard-interpolated from the non-boundary particles [Pa].
+    /// Pressure at a point, Shepard-interpolated from the non-boundary particles \[Pa\].
     Pressure(V),
-    /// Velocity at a point, Shepard-interpolated [m/s].
+    /// Velocity at a point, Shepard-interpolated \[m/s\].
     Velocity(V),
     /// Free-surface height along the vertical line x = value: highest fluid particle within
-    /// dx/2 of the line, plus dx/2 [m]; NaN where there is no fluid.
+    /// dx/2 of the line, plus dx/2 \[m\]; NaN where there is no fluid.
     WaterLevel(f64),
-    /// Force the fluid exerts on a wall (by wall index) [N, N/m in 2D].
+    /// Force the fluid exerts on a wall (by wall index) \[N, N/m in 2D\].
     WallForce(usize),
-    /// Largest x of a fluid particle minus `origin` [m] (the dam-break surge front).
+    /// Largest x of a fluid particle minus `origin` \[m\] (the dam-break surge front).
     Front(f64),
 }
 
@@ -41,11 +41,11 @@ pub struct ProbeSet<V: Vector> {
     pub wall_of_id: Vec<u16>,
     /// Repulsive segments (their force is evaluated here, not stored per step).
     pub repulsive: Vec<RepulsiveSegment<V>>,
-    /// Kernel and smoothing length [m].
+    /// Kernel and smoothing length \[m\].
     pub kernel: KernelKind,
-    /// Smoothing length [m].
+    /// Smoothing length \[m\].
     pub h: f64,
-    /// Spacing [m].
+    /// Spacing \[m\].
     pub dx: f64,
 }
 

@@ -8,7 +8,7 @@ use std::time::Instant;
 /// Stage names, in schedule order.
 pub const STAGES: [&str; 6] = ["neighbours", "density", "stress", "forces", "integrate", "output"];
 
-/// Accumulated wall time per stage [s].
+/// Accumulated wall time per stage \[s\].
 #[derive(Resource, Clone, Debug, Default, Serialize)]
 pub struct StageTimes {
     /// Seconds per stage, in the order of [`STAGES`].

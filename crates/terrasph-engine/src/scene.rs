@@ -10,15 +10,15 @@ use terrasph_core::{KernelKind, PeriodicAxis, Vector};
 /// Water material (Bui et al. 2007, section 2.2).
 #[derive(Clone, Debug, PartialEq)]
 pub struct WaterSpec {
-    /// Reference density ρ₀ [kg/m³].
+    /// Reference density ρ₀ \[kg/m³\].
     pub density: f64,
-    /// Dynamic viscosity μ [Pa·s].
+    /// Dynamic viscosity μ \[Pa·s\].
     pub viscosity: f64,
     /// Viscosity discretisation.
     pub viscosity_model: ViscosityModel,
-    /// Fixed reference sound speed [m/s]; None: the rule of PHYSICS.md.
+    /// Fixed reference sound speed \[m/s\]; None: the rule of PHYSICS.md.
     pub sound_speed: Option<f64>,
-    /// Typical speed V_typ [m/s] for the rule; None: √(2 g H).
+    /// Typical speed V_typ \[m/s\] for the rule; None: √(2 g H).
     pub typical_speed: Option<f64>,
     /// Tait exponent γ_T.
     pub tait_gamma: f64,
@@ -55,12 +55,12 @@ pub enum MaterialSpec {
 pub struct ParticleSpec<V: Vector> {
     /// Index into `Scene::materials`.
     pub material: usize,
-    /// Position [m].
+    /// Position \[m\].
     pub x: V,
-    /// Initial velocity [m/s].
+    /// Initial velocity \[m/s\].
     pub v: V,
     /// Start from the hydrostatic density below a free surface at this height (measured
-    /// along −g) [m]; None: reference density.
+    /// along −g) \[m\]; None: reference density.
     pub surface: Option<f64>,
 }
 
@@ -69,10 +69,10 @@ pub struct ParticleSpec<V: Vector> {
 pub struct ParticleWallSpec<V: Vector> {
     /// Name (for the wall-force probe).
     pub name: String,
-    /// Particle positions [m].
+    /// Particle positions \[m\].
     pub points: Vec<V>,
     /// Per particle: unit normal of the wall pointing into the fluid and depth behind the
-    /// wall surface [m]. Empty: unknown (the no-slip mirror then uses the plain Adami rule).
+    /// wall surface \[m\]. Empty: unknown (the no-slip mirror then uses the plain Adami rule).
     pub normals: Vec<(V, f64)>,
     /// No-slip (else free slip).
     pub no_slip: bool,
@@ -83,9 +83,9 @@ pub struct ParticleWallSpec<V: Vector> {
 pub struct RepulsiveWallSpec<V: Vector> {
     /// Name (for the wall-force probe).
     pub name: String,
-    /// Ghost-line segments (a, b) [m].
+    /// Ghost-line segments (a, b) \[m\].
     pub segments: Vec<(V, V)>,
-    /// Strength D [m²/s²]; None: max(V², 5 g H) (PHYSICS.md Fix).
+    /// Strength D \[m²/s²\]; None: max(V², 5 g H) (PHYSICS.md Fix).
     pub strength: Option<f64>,
 }
 
@@ -94,27 +94,27 @@ pub struct RepulsiveWallSpec<V: Vector> {
 pub struct Scene<V: Vector> {
     /// Scene name.
     pub name: String,
-    /// Particle spacing dx [m].
+    /// Particle spacing dx \[m\].
     pub dx: f64,
-    /// h / dx [-].
+    /// h / dx \[-\].
     pub h_over_dx: f64,
     /// Kernel.
     pub kernel: KernelKind,
     /// Density by continuity or summation.
     pub density: DensityMode,
-    /// Gravity [m/s²].
+    /// Gravity \[m/s²\].
     pub gravity: V,
-    /// Courant factor [-].
+    /// Courant factor \[-\].
     pub cfl: f64,
-    /// Largest step [s].
+    /// Largest step \[s\].
     pub dt_max: Option<f64>,
-    /// Forced step [s].
+    /// Forced step \[s\].
     pub dt_fixed: Option<f64>,
-    /// End time [s].
+    /// End time \[s\].
     pub end_time: f64,
     /// Step limit.
     pub max_steps: Option<u64>,
-    /// Domain box [m]; None: the particles' bounding box grown by 10 % and 4h.
+    /// Domain box \[m\]; None: the particles' bounding box grown by 10 % and 4h.
     pub domain: Option<(V, V)>,
     /// Periodic axes.
     pub periodic: [Option<PeriodicAxis>; 3],
@@ -165,7 +165,7 @@ impl<V: Vector> Scene<V> {
         self.materials.len() - 1
     }
 
-    /// Fill the box [min, max] with particles of `material` on the lattice
+    /// Fill the box \[min, max\] with particles of `material` on the lattice
     /// min + (i + ½) dx, optionally hydrostatic below the box's top.
     pub fn add_box(&mut self, material: usize, min: V, max: V, velocity: V, hydrostatic: bool) {
         let mut counts = [1usize; 3];
@@ -202,7 +202,7 @@ impl<V: Vector> Scene<V> {
         top
     }
 
-    /// The smoothing length h [m].
+    /// The smoothing length h \[m\].
     pub fn h(&self) -> f64 {
         self.h_over_dx * self.dx
     }

@@ -53,11 +53,11 @@ pub struct MaterialReport {
     pub name: String,
     /// Phase.
     pub phase: String,
-    /// Reference density [kg/m³].
+    /// Reference density \[kg/m³\].
     pub rho0: f64,
-    /// Reference sound speed c₀ [m/s].
+    /// Reference sound speed c₀ \[m/s\].
     pub c0: f64,
-    /// Tait stiffness B [Pa] (water).
+    /// Tait stiffness B \[Pa\] (water).
     pub b: Option<f64>,
     /// Which term of the sound-speed rule set c₀.
     pub c0_from: Option<SoundSpeedLimit>,
@@ -65,7 +65,7 @@ pub struct MaterialReport {
     pub alpha: f64,
     /// β.
     pub beta: f64,
-    /// Dynamic viscosity [Pa s].
+    /// Dynamic viscosity \[Pa s\].
     pub viscosity: Option<f64>,
 }
 
@@ -92,7 +92,7 @@ pub struct Simulation<V: Vector> {
     pub plugins: Vec<&'static str>,
     /// Parameters actually used, per material.
     pub materials: Vec<MaterialReport>,
-    /// End time [s].
+    /// End time \[s\].
     pub end_time: f64,
     /// Step limit.
     pub max_steps: Option<u64>,
@@ -395,21 +395,21 @@ pub struct Summary {
     pub particles: usize,
     /// Steps taken.
     pub steps: u64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub simulated_time: f64,
-    /// Wall-clock time of the stepping [s].
+    /// Wall-clock time of the stepping \[s\].
     pub wall_time: f64,
     /// particles × steps / wall time.
     pub particle_steps_per_second: f64,
     /// Why the run ended.
     pub end_reason: EndReason,
-    /// Smoothing length h [m].
+    /// Smoothing length h \[m\].
     pub h: f64,
-    /// Spacing dx [m].
+    /// Spacing dx \[m\].
     pub dx: f64,
-    /// Smallest Δt [s] and its criterion.
+    /// Smallest Δt \[s\] and its criterion.
     pub dt_min: Option<(f64, StepLimit)>,
-    /// Largest Δt [s] and its criterion.
+    /// Largest Δt \[s\] and its criterion.
     pub dt_max: Option<(f64, StepLimit)>,
     /// Per-material parameters actually used.
     pub materials: Vec<MaterialReport>,
@@ -421,7 +421,7 @@ pub struct Summary {
     pub frames: usize,
     /// Units note.
     pub units: &'static str,
-    /// Wall time per stage [s], from the stage markers.
+    /// Wall time per stage \[s\], from the stage markers.
     pub stage_seconds: Vec<(&'static str, f64)>,
 }
 
@@ -596,12 +596,12 @@ pub struct ParticleState<V: Vector> {
     pub id: u64,
     /// Material.
     pub material: crate::MaterialId,
-    /// Position [m].
+    /// Position \[m\].
     pub x: V,
-    /// Velocity [m/s].
+    /// Velocity \[m/s\].
     pub v: V,
-    /// Density [kg/m³].
+    /// Density \[kg/m³\].
     pub rho: f64,
-    /// Pressure [Pa].
+    /// Pressure \[Pa\].
     pub p: f64,
 }

@@ -43,7 +43,7 @@ pub fn fluid_sides(polyline: &[DVec2], body_points: &[DVec2], reach: f64) -> Vec
 /// from the fluid), dx apart along it, extended around the joints so corners are filled;
 /// particles that fall on the fluid side of another segment, or within dx/2 of one
 /// already laid, are dropped. Deterministic order. Each particle comes with the unit normal
-/// of its segment pointing into the fluid and its depth behind the wall line [m].
+/// of its segment pointing into the fluid and its depth behind the wall line \[m\].
 pub fn wall_particles_with_normals(
     polyline: &[DVec2],
     sides: &[f64],

@@ -14,9 +14,9 @@ pub struct WallParticleModel<V: Vector> {
     /// Whether walls are no-slip (else free slip), for every wall particle.
     pub no_slip: bool,
     /// By particle id: the wall's unit normal into the fluid and the particle's depth behind
-    /// the wall surface [m]; `None` where unknown.
+    /// the wall surface \[m\]; `None` where unknown.
     pub normal_by_id: Vec<Option<(V, f64)>>,
-    /// Spacing dx [m] (floor of the fluid distance in the no-slip mirror).
+    /// Spacing dx \[m\] (floor of the fluid distance in the no-slip mirror).
     pub dx: f64,
 }
 
@@ -26,8 +26,8 @@ pub const MAX_MIRROR_RATIO: f64 = 6.0;
 
 /// System (`Stress/Boundary`): for each wall particle w, from the fluid particles f around it
 /// (Adami et al. 2012, Eqs. 22, 27):
-/// p_w = (Σ_f p_f W_wf + (g − a_w)·Σ_f ρ_f x_wf W_wf) / Σ_f W_wf [Pa], clamped at ≥ 0 so a wall
-/// never pulls fluid; ρ_w from the fluid's Tait equation inverted [kg/m³]; and the velocity
+/// p_w = (Σ_f p_f W_wf + (g − a_w)·Σ_f ρ_f x_wf W_wf) / Σ_f W_wf \[Pa\], clamped at ≥ 0 so a wall
+/// never pulls fluid; ρ_w from the fluid's Tait equation inverted \[kg/m³\]; and the velocity
 /// for viscous terms. No slip: Adami's 2 v_w − ṽ_w, ṽ_w = Σ_f v_f W_wf / Σ_f W_wf, extended by
 /// the distance ratio of Morris, Fox & Zhu (1997): v_w = −(d_w / d̄_f) ṽ_w, with d_w the wall
 /// particle's depth behind the wall surface and d̄_f the kernel-averaged distance of the
@@ -43,8 +43,8 @@ pub fn extrapolate_wall_state<V: Vector>(
     extrapolate_pass(&mut cache, &model, config.gravity, config.kernel, config.h);
 }
 
-/// The work of [`extrapolate_wall_state`] on plain data: gravity `g` [m/s²], smoothing
-/// length `h` [m].
+/// The work of [`extrapolate_wall_state`] on plain data: gravity `g` \[m/s²\], smoothing
+/// length `h` \[m\].
 pub fn extrapolate_pass<V: Vector>(
     cache: &mut ParticleCache<V>,
     model: &WallParticleModel<V>,

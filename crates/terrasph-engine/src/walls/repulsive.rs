@@ -8,11 +8,11 @@ use terrasph_core::{RepulsiveWall, Vector};
 /// One wall segment carrying ghost particles at spacing `spacing`, from `a` to `b`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RepulsiveSegment<V: Vector> {
-    /// Start [m].
+    /// Start \[m\].
     pub a: V,
-    /// End [m].
+    /// End \[m\].
     pub b: V,
-    /// Ghost spacing along the segment [m].
+    /// Ghost spacing along the segment \[m\].
     pub spacing: f64,
     /// Force law.
     pub law: RepulsiveWall,
@@ -28,7 +28,7 @@ pub struct RepulsiveWalls<V: Vector> {
 }
 
 impl<V: Vector> RepulsiveSegment<V> {
-    /// Acceleration of a particle at `x` from this segment's ghosts [m/s²]: Σ_k F(x − x_k)
+    /// Acceleration of a particle at `x` from this segment's ghosts \[m/s²\]: Σ_k F(x − x_k)
     /// over ghosts x_k = a + k·spacing·t̂ within r₀ (Eq. 43).
     #[inline]
     pub fn accel(&self, x: V) -> V {

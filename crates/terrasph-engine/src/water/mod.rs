@@ -31,7 +31,7 @@ pub enum ViscosityModel {
 pub struct WaterParams {
     /// Equation of state.
     pub tait: Tait,
-    /// Dynamic viscosity μ [Pa·s].
+    /// Dynamic viscosity μ \[Pa·s\].
     pub mu: f64,
     /// Viscosity discretisation.
     pub model: ViscosityModel,

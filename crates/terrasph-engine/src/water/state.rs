@@ -6,8 +6,8 @@ use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use terrasph_core::Vector;
 
-/// System (`Stress/State`): p = B[(ρ/ρ₀)^γ − 1] (Bui et al. 2007, Eq. 24) [Pa] and
-/// c = c₀ (ρ/ρ₀)^{(γ−1)/2} [m/s] for every water particle of the cache; also hands the
+/// System (`Stress/State`): p = B\[(ρ/ρ₀)^γ − 1\] (Bui et al. 2007, Eq. 24) \[Pa\] and
+/// c = c₀ (ρ/ρ₀)^{(γ−1)/2} \[m/s\] for every water particle of the cache; also hands the
 /// Morris viscosity to the pair pass. Reads cache density; writes cache pressure, sound speed.
 pub fn water_state<V: Vector>(mut cache: ResMut<ParticleCache<V>>, water: Res<WaterMaterials>) {
     water_state_pass(&mut cache, &water);

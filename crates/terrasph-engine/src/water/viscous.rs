@@ -8,8 +8,8 @@ use rayon::prelude::*;
 use terrasph_core::{CubicSpline, Kernel, KernelKind, SymTensor, Vector, WendlandC2};
 
 /// System (`Stress/Rates`): τ_i = μ ε_i with
-/// ε_i^{αβ} = Σ_j (m_j/ρ_j)[v_ji^β ∂_α W_ij + v_ji^α ∂_β W_ij − ⅔ (v_ji·∇_i W_ij) δ^{αβ}]
-/// (Eq. 23; Eqs. 15–16) [Pa], for water particles and for the wall particles next to them
+/// ε_i^{αβ} = Σ_j (m_j/ρ_j)\[v_ji^β ∂_α W_ij + v_ji^α ∂_β W_ij − ⅔ (v_ji·∇_i W_ij) δ^{αβ}\]
+/// (Eq. 23; Eqs. 15–16) \[Pa\], for water particles and for the wall particles next to them
 /// (with the water's μ and their no-slip velocity, so the wall shear enters Eq. 22).
 /// Reads cache positions, `vel_visc`, masses, densities; writes cache `stress`.
 pub fn newtonian_stress<V: Vector>(
