@@ -20,7 +20,12 @@ fn still_water_keeps_hydrostatic_pressure_and_stays_still() {
     eprintln!("vmax {vmax:.3e} m/s = {:.3} % of sqrt(gH)", 100.0 * vmax / vref);
     // No particle through a wall: inside [0, 1] x [0, ...].
     for p in &water {
-        assert!(p.x.x > 0.0 && p.x.x < 1.0 && p.x.y > 0.0, "particle {} at {:?} is through a wall", p.id, p.x);
+        assert!(
+            p.x.x > 0.0 && p.x.x < 1.0 && p.x.y > 0.0,
+            "particle {} at {:?} is through a wall",
+            p.id,
+            p.x
+        );
     }
     // Band-averaged pressure against rho0 g z, z measured down from the fill height.
     let mut worst: f64 = 0.0;
@@ -48,8 +53,13 @@ fn still_water_keeps_hydrostatic_pressure_and_stays_still() {
             water.iter().filter(|p| p.x.x >= x0 && p.x.x < x0 + dx).map(|p| p.x.y).reduce(f64::max)
         })
         .collect();
-    let spread = tops.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - tops.iter().cloned().fold(f64::INFINITY, f64::min);
-    eprintln!("worst band pressure error {:.3} % of rho0 g H; surface spread {:.3} dx", 100.0 * worst, spread / dx);
+    let spread = tops.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - tops.iter().cloned().fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "worst band pressure error {:.3} % of rho0 g H; surface spread {:.3} dx",
+        100.0 * worst,
+        spread / dx
+    );
     assert!(worst < 0.02, "band pressure error {:.2} % of rho0 g H", 100.0 * worst);
     assert!(vmax < 0.01 * vref, "max speed {vmax} m/s is {:.2} % of sqrt(gH)", 100.0 * vmax / vref);
     assert!(spread < 0.5 * dx, "surface spread {:.2} dx", spread / dx);
