@@ -97,7 +97,9 @@ fn a_water_scene_schedules_only_what_it_needs() {
     assert!(pos("water_state") < pos("extrapolate_wall_state"));
     assert!(pos("extrapolate_wall_state") < pos("pair_forces"));
     assert!(pos("pair_forces") < pos("write_back"));
-    assert!(pos("write_back") < pos("leapfrog"));
+    assert!(pos("write_back") < pos("choose_time_step"));
+    assert!(pos("choose_time_step") < pos("leapfrog"));
+    assert!(pos("leapfrog") < pos("advance_clock"));
     assert!(pos("leapfrog") < pos("write_frames"));
 
     // viscous water with repulsive walls gets the Eq. 23 pass and the ghost line instead

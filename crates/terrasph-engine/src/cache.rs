@@ -66,6 +66,10 @@ pub struct ParticleCache<V: Vector> {
     pub stress: Vec<SymTensor>,
     /// Outputs of the force stage.
     pub rates: Vec<Rates<V>>,
+    /// Artificial stress R per particle \[Pa m⁶/kg²\] (soil plugin; empty when off).
+    pub art_stress: Vec<SymTensor>,
+    /// 1/W(dx) for the artificial-stress factor f_ij = W(r_ij)/W(dx).
+    pub art_stress_inv_wdx: f64,
     /// Scratch: packed neighbour records, filled by the pair pass.
     pub records: Vec<crate::pair_forces::NeighbourRecord<V>>,
     /// Sorted indices of boundary particles.
@@ -106,6 +110,8 @@ impl<V: Vector> ParticleCache<V> {
             stress: Vec::new(),
             rates: Vec::new(),
             records: Vec::new(),
+            art_stress: Vec::new(),
+            art_stress_inv_wdx: 0.0,
             boundary: Vec::new(),
             lut: Vec::new(),
             materials: Vec::new(),

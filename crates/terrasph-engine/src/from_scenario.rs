@@ -5,11 +5,16 @@
 //! the first row of particles starts r₀ = dx from it (PHYSICS.md, Solid boundary).
 
 use crate::probes::{Probe, ProbeKind};
-use crate::scene::{MaterialSpec, ParticleSpec, ParticleWallSpec, RepulsiveWallSpec, Scene, WaterSpec};
+use crate::scene::{
+    MaterialSpec, ParticleSpec, ParticleWallSpec, RepulsiveWallSpec, Scene, SoilSpec, WaterSpec,
+};
 use crate::walls::geometry::{fluid_sides, wall_particles_with_normals};
 use crate::water::ViscosityModel;
 use crate::{BuildError, DensityMode};
 use glam::DVec2;
+use terrasph_core::constitutive::{
+    DruckerPrager, ElasticParams, MohrCoulomb, YieldCriterion, geostatic as geostatic_stress, k0_default,
+};
 use terrasph_core::{KernelKind, PeriodicAxis};
 use terrasph_scenario as sc;
 
@@ -62,10 +67,30 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
                 alpha: w.alpha,
                 beta: w.beta,
             }),
-            sc::Material::Soil(_) => {
-                return Err(BuildError::Invalid(format!(
-                    "materials.{name}: soil materials are not supported by this build yet (soil plugin pending)"
-                )));
+            sc::Material::Soil(so) => {
+                let elastic = match so.bulk_modulus {
+                    Some(k) => ElasticParams::from_bulk_young(k, so.youngs_modulus)
+                        .map_err(|e| BuildError::Invalid(format!("materials.{name}: {e}")))?,
+                    None => ElasticParams::from_young_poisson(so.youngs_modulus, so.poisson_ratio),
+                };
+                let phi = so.friction_angle.to_radians();
+                let yield_criterion = match so.yield_criterion {
+                    sc::YieldCriterion::MohrCoulomb => {
+                        YieldCriterion::MohrCoulomb(MohrCoulomb::new(so.cohesion, phi))
+                    }
+                    sc::YieldCriterion::DruckerPrager => {
+                        YieldCriterion::DruckerPrager(DruckerPrager::from_mohr_coulomb(so.cohesion, phi))
+                    }
+                };
+                MaterialSpec::Soil(SoilSpec {
+                    density: so.density,
+                    elastic,
+                    yield_criterion,
+                    alpha: so.alpha,
+                    beta: so.beta,
+                    artificial_stress: so.artificial_stress,
+                    k0: so.k0.unwrap_or_else(|| k0_default(phi)),
+                })
             }
         };
         index.insert(name.clone(), scene.add_material(name, spec));
@@ -87,12 +112,47 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
             }
             sc::Shape::Rectangle { .. } => top,
         };
-        let surface = body.hydrostatic.then_some(top);
-        for p in sc::fill_shape(&body.shape, dx) {
-            scene.particles.push(ParticleSpec { material: m, x: v(p), v: v(body.velocity), surface });
+        let points = sc::fill_shape(&body.shape, dx);
+        match &scene.materials[m].1 {
+            MaterialSpec::Soil(soil) => {
+                // Geostatic start (docs/physics.md): σ_v from the weight of the soil above each
+                // particle, in its own column; σ_h = σ_zz = K₀ σ_v. Needs gravity along −y.
+                let geostatic = body.hydrostatic && s.gravity.0 == 0.0 && s.gravity.1 < 0.0;
+                let col = |x: f64| (x / dx).floor() as i64;
+                let mut tops = std::collections::HashMap::new();
+                for p in &points {
+                    let t = tops.entry(col(p.0)).or_insert(f64::NEG_INFINITY);
+                    *t = f64::max(*t, p.1 + 0.5 * dx);
+                }
+                let weight = soil.density * (-s.gravity.1);
+                for p in &points {
+                    let stress =
+                        geostatic.then(|| geostatic_stress(weight * (tops[&col(p.0)] - p.1), soil.k0));
+                    scene.particles.push(ParticleSpec {
+                        material: m,
+                        x: v(*p),
+                        v: v(body.velocity),
+                        surface: None,
+                        stress,
+                    });
+                }
+            }
+            MaterialSpec::Water(_) => {
+                let surface = body.hydrostatic.then_some(top);
+                for p in points {
+                    scene.particles.push(ParticleSpec {
+                        material: m,
+                        x: v(p),
+                        v: v(body.velocity),
+                        surface,
+                        stress: None,
+                    });
+                }
+            }
         }
     }
     // Walls: particle walls first, then repulsive ones (the order wall-force probes index).
+    let has_soil = s.materials.values().any(|m| matches!(m, sc::Material::Soil(_)));
     let body_points: Vec<DVec2> = scene.particles.iter().map(|p| p.x).collect();
     let mut wall_index = std::collections::HashMap::new();
     let mut repulsive = Vec::new();
@@ -108,6 +168,8 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
                     name,
                     points: laid.iter().map(|p| p.0).collect(),
                     normals: laid.iter().map(|p| (p.1, p.2)).collect(),
+                    // the friction cap is for soil contact; water keeps its viscous shear
+                    friction_angle: has_soil.then(|| wall.friction_angle.to_radians()),
                     no_slip,
                 });
             }

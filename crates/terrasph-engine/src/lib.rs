@@ -11,6 +11,7 @@ pub mod components;
 pub mod config;
 pub mod density;
 pub mod from_scenario;
+pub mod gradients;
 pub mod integrate;
 pub mod materials;
 pub mod output;
@@ -21,6 +22,7 @@ pub mod profile;
 pub mod scene;
 pub mod sets;
 pub mod simulation;
+pub mod soil;
 pub mod walls;
 pub mod water;
 
@@ -31,6 +33,8 @@ pub use materials::{MaterialInfo, MaterialRegistry};
 pub use output::OutputPlan;
 pub use plugin::{CorePlugin, SphPlugin};
 pub use probes::{Probe, ProbeKind};
-pub use scene::{MaterialSpec, ParticleSpec, ParticleWallSpec, RepulsiveWallSpec, Scene, WaterSpec};
-pub use sets::{ForcesSet, SphSet, StressSet};
+pub use scene::{
+    MaterialSpec, ParticleSpec, ParticleWallSpec, RepulsiveWallSpec, Scene, SoilSpec, WaterSpec,
+};
+pub use sets::{ForcesSet, IntegrateSet, SphSet, StressSet};
 pub use simulation::{BuildError, EndReason, SimError, Simulation, Summary};

@@ -65,6 +65,7 @@ pub fn build_frame<V: Vector>(world: &mut World, index: usize) -> Frame {
         &Pressure,
         &Stress,
         &InitialPosition<V>,
+        Option<&crate::soil::PlasticStrain>,
     )>();
     let mut rows: Vec<_> = q.iter(world).collect();
     rows.sort_unstable_by_key(|r| r.0.0);
@@ -91,6 +92,11 @@ pub fn build_frame<V: Vector>(world: &mut World, index: usize) -> Frame {
                     })
                     .collect(),
             ),
+        ));
+        fields.push(Field::new(
+            "plastic_strain",
+            "-",
+            FieldData::Scalar(rows.iter().map(|r| r.8.map_or(0.0, |e| e.0)).collect()),
         ));
         fields.push(Field::new(
             "displacement",

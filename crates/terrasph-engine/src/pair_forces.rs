@@ -3,6 +3,8 @@
 //! - continuity, Dρ_i/Dt = Σ_j m_j v_ij · ∇_i W_ij (Bui et al. 2007, Eq. 19) \[kg/m³/s\];
 //! - momentum, Dv_i/Dt = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j² − Π_ij δ) · ∇_i W_ij + g (Eq. 22 with
 //!   the artificial viscosity Π of Eqs. 38–40; σ = −p δ + s, Eq. 26) \[m/s²\];
+//! - optionally the artificial stress against the tensile instability (Monaghan 2000; Gray,
+//!   Monaghan & Swift 2001): Σ_j m_j f_ij⁴ (R_i + R_j)·∇_i W_ij, f_ij = W(r_ij)/W(dx);
 //! - optionally the laminar viscosity of Morris, Fox & Zhu (1997, Eq. 8),
 //!   Σ_j m_j (μ_i + μ_j) x_ij·∇_i W_ij / (ρ_i ρ_j (r_ij² + 0.01 h²)) v_ij.
 //!
@@ -75,8 +77,13 @@ pub fn pair_pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, 
         grid,
         mat,
         records,
+        art_stress,
+        art_stress_inv_wdx,
         ..
     } = cache;
+    let art: &[SymTensor] = art_stress;
+    let art_on = art.len() == pos.len() && *art_stress_inv_wdx > 0.0;
+    let inv_wdx = *art_stress_inv_wdx;
     records.resize(pos.len(), NeighbourRecord::default());
     records.par_iter_mut().with_min_len(4 * MIN_CHUNK).enumerate().for_each(|(i, r)| {
         *r = NeighbourRecord {
@@ -137,6 +144,11 @@ pub fn pair_pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, 
             if has_stress {
                 let sj_r2 = stress[j] * (1.0 / (rj.rho * rj.rho));
                 acc += stress_dot(&(si_r2 + sj_r2), grad) * m;
+                if art_on {
+                    let f = kernel.w(r2.sqrt()) * inv_wdx;
+                    let f2 = f * f;
+                    acc += stress_dot(&(art[i] + art[j]), grad) * (m * f2 * f2);
+                }
             }
             if any_morris {
                 let mu = mi.morris_mu + mj.morris_mu;

@@ -8,7 +8,7 @@ use crate::cache;
 use crate::integrate;
 use crate::output;
 use crate::pair_forces;
-use crate::sets::{ForcesSet, SphSet, configure_sets};
+use crate::sets::{ForcesSet, IntegrateSet, SphSet, configure_sets};
 use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
 
@@ -41,15 +41,10 @@ impl<V: Vector> SphPlugin<V> for CorePlugin {
         }
         schedule.add_systems(pair_forces::pair_forces::<V>.in_set(ForcesSet::Pairs));
         schedule.add_systems(cache::write_back::<V>.in_set(ForcesSet::WriteBack));
+        schedule.add_systems(integrate::choose_time_step::<V>.in_set(IntegrateSet::TimeStep));
+        schedule.add_systems(integrate::leapfrog::<V>.in_set(IntegrateSet::Update));
         schedule.add_systems(
-            (
-                integrate::choose_time_step::<V>,
-                integrate::leapfrog::<V>,
-                integrate::advance_clock,
-                integrate::watchdog::<V>,
-            )
-                .chain()
-                .in_set(SphSet::Integrate),
+            (integrate::advance_clock, integrate::watchdog::<V>).chain().in_set(IntegrateSet::Clock),
         );
         schedule.add_systems(
             (output::sample_probes::<V>, output::write_frames::<V>).chain().in_set(SphSet::Output),

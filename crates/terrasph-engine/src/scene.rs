@@ -43,11 +43,42 @@ impl Default for WaterSpec {
     }
 }
 
+/// Elastic–perfectly plastic soil (Bui et al. 2007, section 2.3).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SoilSpec {
+    /// Reference density ρ₀ \[kg/m³\].
+    pub density: f64,
+    /// Elastic moduli K, G \[Pa\].
+    pub elastic: terrasph_core::constitutive::ElasticParams,
+    /// Yield criterion (cohesion in Pa, friction angle in rad).
+    pub yield_criterion: terrasph_core::constitutive::YieldCriterion,
+    /// Artificial viscosity α (Eq. 38; the paper: 1).
+    pub alpha: f64,
+    /// Artificial viscosity β (the paper: 1).
+    pub beta: f64,
+    /// Artificial stress ε of Monaghan (2000), 0 = off.
+    pub artificial_stress: f64,
+    /// Earth pressure coefficient at rest K₀ for the geostatic start.
+    pub k0: f64,
+}
+
 /// A material of the scene.
 #[derive(Clone, Debug, PartialEq)]
 pub enum MaterialSpec {
     /// Weakly compressible water.
     Water(WaterSpec),
+    /// Elastic–perfectly plastic soil.
+    Soil(SoilSpec),
+}
+
+impl MaterialSpec {
+    /// Reference density ρ₀ \[kg/m³\].
+    pub fn density(&self) -> f64 {
+        match self {
+            MaterialSpec::Water(w) => w.density,
+            MaterialSpec::Soil(s) => s.density,
+        }
+    }
 }
 
 /// One particle to spawn.
@@ -62,6 +93,8 @@ pub struct ParticleSpec<V: Vector> {
     /// Start from the hydrostatic density below a free surface at this height (measured
     /// along −g) \[m\]; None: reference density.
     pub surface: Option<f64>,
+    /// Initial total stress σ \[Pa\] (soil: the geostatic state); None: zero.
+    pub stress: Option<terrasph_core::SymTensor>,
 }
 
 /// A wall made of fixed particles (Adami et al. 2012).
@@ -74,6 +107,9 @@ pub struct ParticleWallSpec<V: Vector> {
     /// Per particle: unit normal of the wall pointing into the fluid and depth behind the
     /// wall surface \[m\]. Empty: unknown (the no-slip mirror then uses the plain Adami rule).
     pub normals: Vec<(V, f64)>,
+    /// Soil–wall friction angle δ \[rad\]: the shear traction a wall particle passes to the
+    /// soil is capped at tan δ times the normal compression. None: no cap (full friction).
+    pub friction_angle: Option<f64>,
     /// No-slip (else free slip).
     pub no_slip: bool,
 }
@@ -174,6 +210,7 @@ impl<V: Vector> Scene<V> {
         }
         let up = up_axis(self.gravity);
         let surface = hydrostatic.then(|| self.box_top(min, max, up));
+        let first = self.particles.len();
         for k in 0..counts[2] {
             for j in 0..counts[1] {
                 for i in 0..counts[0] {
@@ -181,8 +218,17 @@ impl<V: Vector> Scene<V> {
                     for (a, c) in [i, j, k].into_iter().enumerate().take(V::DIM) {
                         x.set(a, min.get(a) + (c as f64 + 0.5) * self.dx);
                     }
-                    self.particles.push(ParticleSpec { material, x, v: velocity, surface });
+                    self.particles.push(ParticleSpec { material, x, v: velocity, surface, stress: None });
                 }
+            }
+        }
+        if hydrostatic && let MaterialSpec::Soil(soil) = &self.materials[material].1 {
+            let (rho, k0) = (soil.density, soil.k0);
+            let g = self.gravity.length();
+            for p in &mut self.particles[first..] {
+                let depth = (surface.unwrap_or(0.0) - p.x.dot(up)).max(0.0);
+                p.stress = Some(terrasph_core::constitutive::geostatic(rho * g * depth, k0));
+                p.surface = None;
             }
         }
     }

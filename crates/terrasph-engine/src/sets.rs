@@ -1,7 +1,7 @@
 //! The SPH stages as system sets, chained in a fixed order (DESIGN.md, ECS shape):
 //!
 //! `Neighbours → Density → Stress(State → Boundary → Rates) → Forces(Pairs → Extra →
-//! WriteBack) → Integrate → Output`.
+//! WriteBack) → Integrate(TimeStep → Update → Clock) → Output`.
 //!
 //! The core plugin configures the sets; physics plugins only add systems into them.
 
@@ -46,6 +46,17 @@ pub enum ForcesSet {
     WriteBack,
 }
 
+/// Ordered sub-stages of [`SphSet::Integrate`].
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum IntegrateSet {
+    /// Choose Δtⁿ (Eqs. 48–50).
+    TimeStep,
+    /// Update the state with Δtⁿ: leap-frog, stress update.
+    Update,
+    /// Advance the clock, then the watchdog.
+    Clock,
+}
+
 /// Order the sets in `schedule`.
 pub fn configure_sets(schedule: &mut Schedule) {
     use crate::profile::{StageMark, mark};
@@ -81,5 +92,8 @@ pub fn configure_sets(schedule: &mut Schedule) {
     );
     schedule.configure_sets(
         (ForcesSet::Pairs, ForcesSet::Extra, ForcesSet::WriteBack).chain().in_set(SphSet::Forces),
+    );
+    schedule.configure_sets(
+        (IntegrateSet::TimeStep, IntegrateSet::Update, IntegrateSet::Clock).chain().in_set(SphSet::Integrate),
     );
 }

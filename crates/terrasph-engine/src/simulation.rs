@@ -11,11 +11,13 @@ use crate::output::{OutputPlan, OutputState, probe_columns};
 use crate::plugin::{CorePlugin, SphPlugin, system_names};
 use crate::probes::{ProbeKind, ProbeSet};
 use crate::scene::{MaterialSpec, Scene, up_axis};
+use crate::soil::{PlasticStrain, SoilMaterials, SoilParams, SoilPlugin};
 use crate::walls::{RepulsiveSegment, RepulsiveWalls, WallParticleModel, WallPlugin};
 use crate::water::{WaterMaterials, WaterParams, WaterPlugin};
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::SingleThreadedExecutor;
 use serde::Serialize;
+use terrasph_core::constitutive::SoilModel;
 use terrasph_core::{
     ArtificialViscosity, RepulsiveWall, SoundSpeedLimit, SoundSpeedRule, StepLimit, Tait, Vector,
 };
@@ -67,6 +69,12 @@ pub struct MaterialReport {
     pub beta: f64,
     /// Dynamic viscosity \[Pa s\].
     pub viscosity: Option<f64>,
+    /// Bulk modulus K \[Pa\] (soil).
+    pub bulk_modulus: Option<f64>,
+    /// Shear modulus G \[Pa\] (soil).
+    pub shear_modulus: Option<f64>,
+    /// Poisson ratio implied by K and G (soil).
+    pub poisson_ratio: Option<f64>,
 }
 
 /// How a run ended.
@@ -140,6 +148,7 @@ impl<V: Vector> Scene<V> {
         let mut world = World::new();
         let mut registry = MaterialRegistry::default();
         let mut water = WaterMaterials::default();
+        let mut soil = SoilMaterials::default();
         let mut reports = Vec::new();
         let mut taits: Vec<Option<Tait>> = Vec::new();
         // Deepest water over all water bodies, for the sound speed rule and wall strength.
@@ -204,38 +213,95 @@ impl<V: Vector> Scene<V> {
                         alpha: w.alpha,
                         beta: w.beta,
                         viscosity: Some(w.viscosity),
+                        bulk_modulus: None,
+                        shear_modulus: None,
+                        poisson_ratio: None,
+                    });
+                }
+                MaterialSpec::Soil(sp) => {
+                    let c_s = sp.elastic.p_wave_speed(sp.density);
+                    registry.add(MaterialInfo {
+                        name: name.clone(),
+                        phase: "soil".into(),
+                        rho0: sp.density,
+                        c0: c_s,
+                        viscosity: ArtificialViscosity { alpha: sp.alpha, beta: sp.beta },
+                        nu: 0.0,
+                        group: 1,
+                        boundary: false,
+                    });
+                    water.by_material.push(None);
+                    soil.by_material.push(Some(SoilParams {
+                        model: SoilModel { elastic: sp.elastic, yield_criterion: sp.yield_criterion },
+                        rho0: sp.density,
+                        sound_speed: c_s,
+                        artificial_stress: sp.artificial_stress,
+                    }));
+                    taits.push(None);
+                    reports.push(MaterialReport {
+                        name: name.clone(),
+                        phase: "soil".into(),
+                        rho0: sp.density,
+                        c0: c_s,
+                        b: None,
+                        c0_from: None,
+                        alpha: sp.alpha,
+                        beta: sp.beta,
+                        viscosity: None,
+                        bulk_modulus: Some(sp.elastic.bulk),
+                        shear_modulus: Some(sp.elastic.shear),
+                        poisson_ratio: Some(sp.elastic.implied_poisson()),
                     });
                 }
             }
         }
         let reference = water.reference();
-        // Wall material: mirrors the reference fluid.
+        // Wall material: mirrors the first water material, else the first soil material.
         let wall_material = if scene.particle_walls.is_empty() {
             None
         } else {
-            let Some(reference) = reference else {
-                return Err(BuildError::Invalid("wall particles need a water material to mirror".into()));
+            let Some(mirror) = water
+                .by_material
+                .iter()
+                .position(|w| w.is_some())
+                .or_else(|| soil.by_material.iter().position(|s| s.is_some()))
+            else {
+                return Err(BuildError::Invalid(
+                    "wall particles need a water or soil material to mirror".into(),
+                ));
             };
-            let fluid = registry.get(crate::MaterialId(0)).clone();
+            let fluid = registry.get(crate::MaterialId(mirror as u16)).clone();
             let no_slip = scene.particle_walls.iter().all(|w| w.no_slip);
             if scene.particle_walls.iter().any(|w| w.no_slip != no_slip) {
                 return Err(BuildError::Invalid("all particle walls of a scene must share no_slip".into()));
             }
             let mut normal_by_id = vec![None; scene.particles.len()];
+            let mut friction_by_id = vec![f64::INFINITY; scene.particles.len()];
             for w in &scene.particle_walls {
                 if w.normals.len() == w.points.len() {
                     normal_by_id.extend(w.normals.iter().map(|n| Some(*n)));
                 } else {
                     normal_by_id.extend(std::iter::repeat_n(None, w.points.len()));
                 }
+                let tan = w.friction_angle.map_or(f64::INFINITY, f64::tan);
+                friction_by_id.extend(std::iter::repeat_n(tan, w.points.len()));
             }
-            world.insert_resource(WallParticleModel { tait: reference.tait, no_slip, normal_by_id, dx });
+            world.insert_resource(WallParticleModel {
+                tait: reference.map(|r| r.tait),
+                rho0: fluid.rho0,
+                c0: fluid.c0,
+                no_slip,
+                normal_by_id,
+                friction_by_id,
+                dx,
+            });
             water.by_material.push(None);
+            soil.by_material.push(None);
             Some(registry.add(MaterialInfo {
                 name: "wall".into(),
                 phase: "wall".into(),
-                rho0: reference.tait.rho0,
-                c0: reference.tait.c0(),
+                rho0: fluid.rho0,
+                c0: fluid.c0,
                 viscosity: fluid.viscosity,
                 nu: 0.0,
                 group: u8::MAX,
@@ -246,29 +312,38 @@ impl<V: Vector> Scene<V> {
         let mut next_id: u64 = 0;
         let mut all_points: Vec<V> = Vec::with_capacity(scene.particles.len());
         let mut bundles = Vec::with_capacity(scene.particles.len());
+        let mut soil_bundles = Vec::new();
         for p in &scene.particles {
-            let (rho0, tait) = match &scene.materials[p.material].1 {
-                MaterialSpec::Water(w) => (w.density, taits[p.material]),
-            };
+            let (rho0, tait) = (scene.materials[p.material].1.density(), taits[p.material]);
             let rho = match (p.surface, tait) {
                 (Some(top), Some(t)) => t.density(rho0 * g * (top - p.x.dot(up)).max(0.0)),
                 _ => rho0,
             };
-            bundles.push(ParticleBundle::new(
+            let mut b = ParticleBundle::new(
                 next_id,
                 crate::MaterialId(p.material as u16),
                 p.x,
                 p.v,
                 rho0 * dx.powi(dim),
                 rho,
-            ));
+            );
+            if let Some(sigma) = p.stress {
+                b.pressure = Pressure(sigma.pressure());
+                b.stress = Stress(sigma.deviator());
+            }
+            if matches!(scene.materials[p.material].1, MaterialSpec::Soil(_)) {
+                soil_bundles.push((b, PlasticStrain(0.0)));
+            } else {
+                bundles.push(b);
+            }
             all_points.push(p.x);
             next_id += 1;
         }
         world.spawn_batch(bundles);
+        world.spawn_batch(soil_bundles);
         let mut wall_of_id = vec![u16::MAX; next_id as usize];
-        if let (Some(wm), Some(reference)) = (wall_material, reference) {
-            let rho0 = reference.tait.rho0;
+        if let Some(wm) = wall_material {
+            let rho0 = registry.get(wm).rho0;
             for (wi, wall) in scene.particle_walls.iter().enumerate() {
                 let bundles: Vec<_> = wall
                     .points
@@ -350,14 +425,19 @@ impl<V: Vector> Scene<V> {
             }
         }
         let has_water = water.by_material.iter().any(|w| w.is_some());
+        let has_soil = soil.by_material.iter().any(|s| s.is_some());
         let has_walls = wall_material.is_some() || !repulsive.segments.is_empty();
         world.insert_resource(registry);
         world.insert_resource(water);
+        world.insert_resource(soil);
         world.insert_resource(repulsive);
         // Plugins by what the scene holds.
         let mut plugins: Vec<Box<dyn SphPlugin<V>>> = vec![Box::new(CorePlugin)];
         if has_water {
             plugins.push(Box::new(WaterPlugin));
+        }
+        if has_soil {
+            plugins.push(Box::new(SoilPlugin));
         }
         if has_walls {
             plugins.push(Box::new(WallPlugin));
@@ -567,17 +647,25 @@ impl<V: Vector> Simulation<V> {
     }
     /// Positions, velocities, densities and pressures by particle id (for tests).
     pub fn particles(&mut self) -> Vec<ParticleState<V>> {
-        let mut q =
-            self.world.query::<(&ParticleId, &MaterialId, &Position<V>, &Velocity<V>, &Density, &Pressure)>();
+        let mut q = self.world.query::<(
+            &ParticleId,
+            &MaterialId,
+            &Position<V>,
+            &Velocity<V>,
+            &Density,
+            &Pressure,
+            &InitialPosition<V>,
+        )>();
         let mut v: Vec<ParticleState<V>> = q
             .iter(&self.world)
-            .map(|(id, m, x, v, rho, p)| ParticleState {
+            .map(|(id, m, x, v, rho, p, x0)| ParticleState {
                 id: id.0,
                 material: *m,
                 x: x.0,
                 v: v.0,
                 rho: rho.0,
                 p: p.0,
+                x0: x0.0,
             })
             .collect();
         v.sort_by_key(|p| p.id);
@@ -604,4 +692,6 @@ pub struct ParticleState<V: Vector> {
     pub rho: f64,
     /// Pressure \[Pa\].
     pub p: f64,
+    /// Initial position \[m\].
+    pub x0: V,
 }

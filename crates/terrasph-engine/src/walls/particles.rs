@@ -4,13 +4,20 @@ use crate::cache::ParticleCache;
 use crate::config::SimConfig;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
-use terrasph_core::{CubicSpline, Kernel, KernelKind, Tait, Vector, WendlandC2};
+use terrasph_core::{CubicSpline, Kernel, KernelKind, SymTensor, Tait, Vector, WendlandC2};
 
 /// The fluid whose state the wall particles mirror.
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct WallParticleModel<V: Vector> {
-    /// Equation of state of the fluid next to the walls.
-    pub tait: Tait,
+    /// Equation of state of the water next to the walls (None in a scene without water: the
+    /// wall density is then ρ₀ of the mirrored soil).
+    pub tait: Option<Tait>,
+    /// Reference density of the mirrored material \[kg/m³\].
+    pub rho0: f64,
+    /// Sound speed of the mirrored material \[m/s\].
+    pub c0: f64,
+    /// By particle id: tan δ of the soil–wall friction angle (∞: no cap).
+    pub friction_by_id: Vec<f64>,
     /// Whether walls are no-slip (else free slip), for every wall particle.
     pub no_slip: bool,
     /// By particle id: the wall's unit normal into the fluid and the particle's depth behind
@@ -58,10 +65,18 @@ pub fn extrapolate_pass<V: Vector>(
     }
 }
 
+/// The extrapolated state of one wall particle.
+#[derive(Clone, Copy, Debug)]
+struct WallState<V: Vector> {
+    p: f64,
+    rho: f64,
+    stress: SymTensor,
+    v_visc: V,
+}
+
 fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, model: &WallParticleModel<V>, g: V, kernel: K) {
     let s2 = kernel.support() * kernel.support();
-    let c0 = model.tait.c0();
-    let results: Vec<(f64, f64, V)> = {
+    let results: Vec<Option<WallState<V>>> = {
         let cache = &*cache;
         cache
             .boundary
@@ -71,6 +86,7 @@ fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, model: &WallParticle
                 let w = w as usize;
                 let xw = cache.pos[w];
                 let (mut sw, mut sp, mut srx, mut sv, mut sx) = (0.0, 0.0, V::ZERO, V::ZERO, V::ZERO);
+                let mut ss = SymTensor::ZERO;
                 cache.grid.for_each_candidate(w, |f| {
                     if cache.materials[cache.mat[f] as usize].boundary {
                         return;
@@ -86,32 +102,90 @@ fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, model: &WallParticle
                     srx += d * (cache.rho[f] * wk);
                     sv += cache.vel[f] * wk;
                     sx += d * wk;
+                    ss += cache.stress[f] * wk;
                 });
-                if sw > 0.0 {
-                    let p = ((sp + g.dot(srx)) / sw).max(0.0);
-                    let v_tilde = sv / sw;
-                    let ratio = match model.normal_by_id.get(cache.id[w] as usize) {
-                        Some(Some((n, depth))) => {
-                            // centroid of the fluid weights: x_w − Σ x_wf W / Σ W
-                            let d_fluid = (-(sx / sw)).dot(*n) - depth;
-                            (depth / d_fluid.max(0.25 * model.dx)).min(MAX_MIRROR_RATIO)
-                        }
-                        _ => 1.0,
-                    };
-                    let v_visc = if model.no_slip { -v_tilde * ratio } else { v_tilde };
-                    (p, model.tait.density(p), v_visc)
-                } else {
-                    (0.0, model.tait.rho0, V::ZERO)
+                if sw <= 0.0 {
+                    return None;
                 }
+                let p = ((sp + g.dot(srx)) / sw).max(0.0);
+                let v_tilde = sv / sw;
+                let normal = model.normal_by_id.get(cache.id[w] as usize).copied().flatten();
+                let ratio = match normal {
+                    Some((n, depth)) => {
+                        // centroid of the fluid weights: x_w − Σ x_wf W / Σ W
+                        let d_fluid = (-(sx / sw)).dot(n) - depth;
+                        (depth / d_fluid.max(0.25 * model.dx)).min(MAX_MIRROR_RATIO)
+                    }
+                    None => 1.0,
+                };
+                let v_visc = if model.no_slip { -v_tilde * ratio } else { v_tilde };
+                // Deviatoric stress: Shepard average (the soil's shear carries into the wall),
+                // with the shear traction on the wall plane capped by the wall friction.
+                let mut stress = ss * (1.0 / sw);
+                let tan_delta =
+                    model.friction_by_id.get(cache.id[w] as usize).copied().unwrap_or(f64::INFINITY);
+                if let (Some((n, _)), true) = (normal, tan_delta.is_finite()) {
+                    stress = cap_wall_shear(stress, p, n.to3(), tan_delta);
+                }
+                let rho = model.tait.map_or(model.rho0, |t| t.density(p));
+                Some(WallState { p, rho, stress, v_visc })
             })
             .collect()
     };
     for (k, &w) in cache.boundary.clone().iter().enumerate() {
-        let (p, rho, v) = results[k];
         let w = w as usize;
-        cache.p[w] = p;
-        cache.rho[w] = rho;
-        cache.c[w] = c0;
-        cache.vel_visc[w] = v;
+        let st = results[k].unwrap_or(WallState {
+            p: 0.0,
+            rho: model.rho0,
+            stress: SymTensor::ZERO,
+            v_visc: V::ZERO,
+        });
+        cache.p[w] = st.p;
+        cache.rho[w] = st.rho;
+        cache.c[w] = model.c0;
+        cache.vel_visc[w] = st.v_visc;
+        cache.stress[w] = st.stress;
+    }
+}
+
+/// Cap the shear traction of σ = −p δ + s on the plane of unit normal `n` (in the xy plane)
+/// at tan δ times the normal compression (Coulomb friction, no adhesion): with t ⊥ n,
+/// σ_nt = t·σ·n is limited to tan δ · max(−σ_nn, 0) by adding Δ (n⊗t + t⊗n) to s (trace-free).
+pub fn cap_wall_shear(s: SymTensor, p: f64, n: glam::DVec3, tan_delta: f64) -> SymTensor {
+    let t = glam::DVec3::new(-n.y, n.x, 0.0);
+    let sigma = s - SymTensor::isotropic(p);
+    let s_nt = t.dot(sigma.mul_vec3(n));
+    let s_nn = n.dot(sigma.mul_vec3(n));
+    let limit = tan_delta * (-s_nn).max(0.0);
+    if s_nt.abs() <= limit {
+        return s;
+    }
+    let delta = s_nt.signum() * limit - s_nt;
+    let nt = SymTensor {
+        xx: 2.0 * n.x * t.x,
+        yy: 2.0 * n.y * t.y,
+        zz: 0.0,
+        xy: n.x * t.y + n.y * t.x,
+        yz: 0.0,
+        xz: 0.0,
+    };
+    s + nt * delta
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wall_shear_is_capped_by_friction() {
+        // floor (normal +y): σ_yy = −10 kPa, σ_xy = 8 kPa; tan δ = 0.5 allows 5 kPa
+        let s = SymTensor { xx: 0.0, yy: -2000.0, zz: 2000.0, xy: 8000.0, ..SymTensor::ZERO };
+        let p = 8000.0; // σ_yy = −p + s_yy = −10 kPa
+        let capped = cap_wall_shear(s, p, glam::DVec3::Y, 0.5);
+        assert!((capped.xy.abs() - 5000.0).abs() < 1e-9, "{capped:?}");
+        assert_eq!(capped.yy, s.yy);
+        assert!((capped.trace() - s.trace()).abs() < 1e-12);
+        // within the limit: untouched
+        assert_eq!(cap_wall_shear(s, p, glam::DVec3::Y, 1.0), s);
     }
 }

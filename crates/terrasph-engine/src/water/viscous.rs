@@ -3,6 +3,7 @@
 use super::WaterMaterials;
 use crate::cache::ParticleCache;
 use crate::config::SimConfig;
+use crate::gradients::velocity_gradient;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use terrasph_core::{CubicSpline, Kernel, KernelKind, SymTensor, Vector, WendlandC2};
@@ -25,43 +26,31 @@ pub fn newtonian_stress<V: Vector>(
 
 fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, water: &WaterMaterials, kernel: K) {
     let Some(reference) = water.reference() else { return };
-    let ParticleCache { pos, vel_visc, mass, rho, stress, materials, grid, mat, has_stress, .. } = cache;
-    let (pos, vel_visc, mass, rho, materials, grid, mat) =
-        (&*pos, &*vel_visc, &*mass, &*rho, &*materials, &*grid, &*mat);
-    *has_stress = true;
-    let s2 = kernel.support() * kernel.support();
-    stress.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
-        let mi = materials[mat[i] as usize];
-        let mu = match water.by_material.get(mat[i] as usize) {
-            Some(Some(w)) => w.mu,
-            _ if mi.boundary => reference.mu,
-            _ => return,
-        };
-        if mu == 0.0 {
-            *out = SymTensor::ZERO;
-            return;
+    cache.has_stress = true;
+    let stress: Vec<Option<SymTensor>> = {
+        let c = &*cache;
+        (0..c.len())
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                let mu = match water.by_material.get(c.mat[i] as usize) {
+                    Some(Some(w)) => w.mu,
+                    _ if c.materials[c.mat[i] as usize].boundary => reference.mu,
+                    _ => return None,
+                };
+                if mu == 0.0 {
+                    return Some(SymTensor::ZERO);
+                }
+                let grad_v = velocity_gradient(c, i, &kernel);
+                let div = grad_v.x_axis.x + grad_v.y_axis.y + grad_v.z_axis.z;
+                // ε = ∇v + ∇vᵀ − ⅔ (∇·v) δ, so τ = μ ε = 2μ sym(∇v) − ⅔ μ (∇·v) δ
+                Some((SymTensor::sym_of(&grad_v) * 2.0 - SymTensor::isotropic(2.0 / 3.0 * div)) * mu)
+            })
+            .collect()
+    };
+    for (out, s) in cache.stress.iter_mut().zip(stress) {
+        if let Some(s) = s {
+            *out = s;
         }
-        let xi = pos[i];
-        let vi = vel_visc[i];
-        let mut grad_v = glam::DMat3::ZERO; // Σ V_j v_ji ⊗ ∇W : column β holds ∂_β v
-        let mut div = 0.0;
-        grid.for_each_candidate(i, |j| {
-            let d = grid.min_image(xi - pos[j]);
-            let r2 = d.length_squared();
-            if r2 >= s2 || j == i {
-                return;
-            }
-            let mj = materials[mat[j] as usize];
-            if !(mj.boundary || mj.group == mi.group || mi.boundary) {
-                return;
-            }
-            let g = (d * kernel.grad_factor(r2.sqrt())).to3();
-            let vji = (vel_visc[j] - vi).to3() * (mass[j] / rho[j]);
-            // outer product vji ⊗ g: element (α, β) = vji^α g^β, stored column-major
-            grad_v += glam::DMat3::from_cols(vji * g.x, vji * g.y, vji * g.z);
-            div += vji.dot(g);
-        });
-        // ε = ∇v + ∇vᵀ − ⅔ (∇·v) δ, so τ = μ ε = 2μ sym(∇v) − ⅔ μ (∇·v) δ
-        *out = (SymTensor::sym_of(&grad_v) * 2.0 - SymTensor::isotropic(2.0 / 3.0 * div)) * mu;
-    });
+    }
 }

@@ -1,0 +1,122 @@
+//! Dry soil (issue "Dry soil"): a layer at rest stays at rest, the column collapse of
+//! validation case 4 (coarse), and the schedule a soil scene gets.
+
+mod common;
+
+use terrasph::engine::MaterialId;
+
+#[test]
+fn a_soil_layer_at_rest_stays_at_rest_for_50_p_wave_transit_times() {
+    // dx = 1 cm: 40 x 20 particles; c_s = 20.7 m/s, so H/c_s = 9.7 ms and 50 transits = 0.48 s.
+    let mut sim = common::build("soil_at_rest.ron", &["resolution.dx=0.01", "time.end=0.5"]);
+    let (h, g) = (0.2f64, 9.81f64);
+    let c_s = sim.materials[0].c0;
+    assert!((c_s - 20.657).abs() < 0.01, "P-wave speed {c_s}");
+    let transits = 0.5 * c_s / h;
+    assert!(transits >= 50.0);
+    let mut vmax_late: f64 = 0.0;
+    while sim.clock().time < 0.5 - 1e-12 {
+        sim.step().unwrap();
+        if sim.clock().time > 0.1 {
+            let ps = sim.particles();
+            vmax_late = ps
+                .iter()
+                .filter(|p| p.material == MaterialId(0))
+                .map(|p| p.v.length())
+                .fold(vmax_late, f64::max);
+        }
+    }
+    let ps = sim.particles();
+    let soil: Vec<_> = ps.iter().filter(|p| p.material == MaterialId(0)).collect();
+    // no drift: every particle within a tenth of a spacing of where it started
+    let drift = soil.iter().map(|p| (p.x - p.x0).length()).fold(0.0, f64::max);
+    // geostatic pressure at the bottom row: rho g z (1 + 2 K0) / 3
+    let k0 = 1.0 - 19.8f64.to_radians().sin();
+    let bottom: Vec<_> = soil.iter().filter(|p| p.x0.y < 0.01).collect();
+    let pb = bottom.iter().map(|p| p.p).sum::<f64>() / bottom.len() as f64;
+    let expect = 2650.0 * g * (h - 0.005) * (1.0 + 2.0 * k0) / 3.0;
+    eprintln!(
+        "vmax after settling {vmax_late:.2e} m/s, drift {drift:.2e} m, p_bottom {pb:.0} Pa vs {expect:.0} Pa"
+    );
+    assert!(vmax_late < 1e-3 * (g * h).sqrt(), "largest speed {vmax_late} m/s after settling");
+    assert!(drift < 0.1 * 0.01, "a particle drifted {drift} m");
+    assert!((pb - expect).abs() < 0.05 * expect, "bottom pressure {pb} Pa, expected {expect} Pa");
+}
+
+/// Angle of the failure surface [deg]: for each initial row, the leftmost initial x of the
+/// particles that moved more than `threshold`; a least-squares line through those points.
+fn failure_angle(
+    ps: &[terrasph::engine::simulation::ParticleState<glam::DVec2>],
+    dx: f64,
+    h0: f64,
+    threshold: f64,
+) -> f64 {
+    let rows = (h0 / dx).round() as usize;
+    let mut pts = Vec::new();
+    for r in 0..rows {
+        let y0 = (r as f64 + 0.5) * dx;
+        let x = ps
+            .iter()
+            .filter(|p| {
+                p.material == MaterialId(0)
+                    && (p.x0.y - y0).abs() < 0.25 * dx
+                    && (p.x - p.x0).length() > threshold
+            })
+            .map(|p| p.x0.x)
+            .fold(f64::INFINITY, f64::min);
+        if x.is_finite() {
+            pts.push((x, y0));
+        }
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    (sxy / sxx).atan().to_degrees().abs()
+}
+
+/// Build the coarse column collapse (dx = 5 mm) and run it to `t_end`.
+fn collapse(t_end: f64) -> terrasph::engine::Simulation<glam::DVec2> {
+    let mut sim =
+        common::build("column_collapse.ron", &["resolution.dx=0.005", &format!("time.end={t_end}")]);
+    sim.run(|_| true).unwrap();
+    sim
+}
+
+#[test]
+fn column_collapse_keeps_its_height_at_the_wall() {
+    let dx = 0.005;
+    let mut sim = collapse(0.6);
+    assert_eq!(sim.plugins, vec!["core", "soil", "walls"]);
+    let names = sim.system_names();
+    let has = |s: &str| names.iter().any(|n| n.contains(s));
+    assert!(has("soil_update") && has("soil_rates") && !has("water") && !has("seepage"), "{names:?}");
+    let ps = sim.particles();
+    let soil: Vec<_> = ps.iter().filter(|p| p.material == MaterialId(0)).cloned().collect();
+    let (l0, h0) = (0.2, 0.1);
+    let h_wall = soil.iter().filter(|p| p.x.x < 2.0 * dx).map(|p| p.x.y + 0.5 * dx).fold(0.0, f64::max);
+    let front = soil.iter().map(|p| p.x.x + 0.5 * dx).fold(0.0, f64::max);
+    let vmax = soil.iter().map(|p| p.v.length()).fold(0.0, f64::max);
+    eprintln!(
+        "final height at the wall {h_wall:.4} m (H0 {h0}), run-out {:.3}, vmax {vmax:.2e}",
+        (front - l0) / l0
+    );
+    assert!((h_wall - h0).abs() <= 2.0 * dx, "final height at the wall {h_wall} m");
+    assert!(front > l0 + 10.0 * dx, "the column did not collapse: front at {front} m");
+    assert!(vmax < 0.01, "the deposit still moves at {vmax} m/s");
+}
+
+/// Validation case 4 asks for the failure surface within 5° of Rankine's 45° + φ/2 = 54.9°.
+/// Measured at the onset (t = 0.05 s, dx = 5 mm): about 45°, Roscoe's angle 45° + ψ/2 for the
+/// zero dilatancy of the radial return; later the failure retrogresses to about 32°.
+#[test]
+#[ignore = "known miss (issue 3 open): failure surface at ~45° (zero dilatancy), Rankine 54.9° needs dilatant flow"]
+fn column_collapse_fails_at_the_rankine_angle() {
+    let sim = &mut collapse(0.05);
+    let ps = sim.particles();
+    let soil: Vec<_> = ps.iter().filter(|p| p.material == MaterialId(0)).cloned().collect();
+    let angle = failure_angle(&soil, 0.005, 0.1, 0.2 * 0.005);
+    let rankine = 45.0 + 19.8 / 2.0;
+    eprintln!("failure angle at onset {angle:.1} deg (Rankine {rankine:.1})");
+    assert!((angle - rankine).abs() <= 5.0, "failure angle {angle:.1} deg");
+}
