@@ -120,3 +120,63 @@ fn column_collapse_fails_at_the_rankine_angle() {
     eprintln!("failure angle at onset {angle:.1} deg (Rankine {rankine:.1})");
     assert!((angle - rankine).abs() <= 5.0, "failure angle {angle:.1} deg");
 }
+
+/// Largest displacement over all soil particles after `t_settle` up to the end, and since the
+/// start \[m\]; coarse variants (dx = 5 mm, E = 1 MPa: the statics do not depend on E).
+fn displacement_after_settling(file: &str, shape: &str, t_settle: f64, t_end: f64) -> (f64, f64) {
+    let mat = if file == "slope.ron" { "sand" } else { "clay" };
+    let sets = [
+        "resolution.dx=0.005".to_string(),
+        format!("materials.{mat}.youngs_modulus=1e6"),
+        format!("time.end={t_end}"),
+        format!("bodies.0.shape={shape}"),
+    ];
+    let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+    let mut sim = common::build(file, &sets);
+    while sim.clock().time < t_settle {
+        sim.step().unwrap();
+    }
+    let settled: Vec<_> = sim.particles().iter().map(|p| p.x).collect();
+    sim.run(|_| true).unwrap();
+    let ps = sim.particles();
+    let soil = |p: &&terrasph::engine::simulation::ParticleState<glam::DVec2>| p.material == MaterialId(0);
+    let after = ps
+        .iter()
+        .zip(&settled)
+        .filter(|(p, _)| soil(p))
+        .map(|(p, x)| (p.x - *x).length())
+        .fold(0.0, f64::max);
+    let total = ps.iter().filter(soil).map(|p| (p.x - p.x0).length()).fold(0.0, f64::max);
+    (after, total)
+}
+
+#[test]
+fn a_slope_at_phi_minus_5_stands_and_at_phi_plus_10_fails() {
+    // phi = 30 deg, height 0.1 m, crest at x = 0.1 m, toe at 0.1 + 0.1 / tan(beta)
+    let h = 0.1;
+    let shape = |beta: f64| {
+        format!(
+            "Polygon(points:[(0.0,0.0),({:.4},0.0),(0.1,0.1),(0.0,0.1)])",
+            0.1 + h / beta.to_radians().tan()
+        )
+    };
+    let (after, _) = displacement_after_settling("slope.ron", &shape(25.0), 0.09, 0.27);
+    eprintln!("slope 25 deg: displacement after settling {:.3} % of H", 100.0 * after / h);
+    assert!(after < 0.002 * h, "the 25 deg slope moved {after} m after settling");
+    let (_, total) = displacement_after_settling("slope.ron", &shape(40.0), 0.09, 0.27);
+    eprintln!("slope 40 deg: largest displacement {:.1} % of H", 100.0 * total / h);
+    assert!(total > 0.1 * h, "the 40 deg slope did not fail: largest displacement {total} m");
+}
+
+#[test]
+fn a_vertical_cut_at_half_the_critical_height_stands_and_at_1_5_fails() {
+    // c = 1 kPa, phi = 0, gamma = 2000 * 9.81: H_c = 4 c / gamma = 0.204 m
+    let hc = 4.0 * 1000.0 / (2000.0 * 9.81);
+    let shape = |h: f64| format!("Rectangle(min:(0.0,0.0),max:(0.2,{h:.4}))");
+    let (after, _) = displacement_after_settling("vertical_cut.ron", &shape(0.5 * hc), 0.09, 0.27);
+    eprintln!("cut 0.5 H_c: displacement after settling {:.3} % of H", 100.0 * after / (0.5 * hc));
+    assert!(after < 0.002 * 0.5 * hc, "the 0.5 H_c cut moved {after} m after settling");
+    let (_, total) = displacement_after_settling("vertical_cut.ron", &shape(1.5 * hc), 0.09, 0.27);
+    eprintln!("cut 1.5 H_c: largest displacement {:.1} % of H", 100.0 * total / (1.5 * hc));
+    assert!(total > 0.1 * 1.5 * hc, "the 1.5 H_c cut did not fail: largest displacement {total} m");
+}
