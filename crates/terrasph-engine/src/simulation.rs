@@ -386,7 +386,15 @@ impl<V: Vector> Scene<V> {
             let lo = all_points.iter().fold(V::splat(f64::INFINITY), |a, &b| a.min_elem(b));
             let hi = all_points.iter().fold(V::splat(f64::NEG_INFINITY), |a, &b| a.max_elem(b));
             let margin = (hi - lo) * 0.1 + V::splat(4.0 * h);
-            (lo - margin, hi + margin)
+            let (mut lo, mut hi) = (lo - margin, hi + margin);
+            // Containers are open against gravity: leave room for splashes the height of the
+            // scene above it (they fall back); leaving the domain elsewhere stops the run.
+            if g > 0.0 {
+                let extent: f64 = (0..V::DIM).map(|a| up.get(a).abs() * (hi.get(a) - lo.get(a))).sum();
+                hi += up.max_elem(V::ZERO) * extent;
+                lo += up.min_elem(V::ZERO) * extent;
+            }
+            (lo, hi)
         });
         let config = SimConfig {
             dx,
