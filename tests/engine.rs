@@ -137,7 +137,13 @@ fn three_dimensional_still_water_stays_still() {
         }
     }
     normals.clear();
-    scene.particle_walls.push(ParticleWallSpec { name: "box".into(), points, normals, no_slip: false });
+    scene.particle_walls.push(ParticleWallSpec {
+        name: "box".into(),
+        points,
+        normals,
+        friction_angle: None,
+        no_slip: false,
+    });
     scene.end_time = 10.0;
     let mut sim = scene.build().unwrap();
     let vref = (9.81 * ly).sqrt();

@@ -201,7 +201,7 @@ fn shipped_scenarios_check() {
         assert_exit(&out, 0);
         let line = stdout(&out);
         assert!(line.starts_with(&format!("{}: ok (", path.display())), "{line}");
-        assert!(line.contains(" particles, h = ") && line.contains(" m/s for water"), "{line}");
+        assert!(line.contains(" particles, h = ") && line.contains(" m/s for "), "{line}");
     }
 }
 
