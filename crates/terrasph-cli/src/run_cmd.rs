@@ -146,6 +146,12 @@ fn print_summary(s: &Summary, dir: &Path) {
     if let (Some((lo, _)), Some((hi, _))) = (s.dt_min, s.dt_max) {
         line("time step", format!("{lo:.3e} .. {hi:.3e} s"));
     }
+    let total: f64 = s.stage_seconds.iter().map(|(_, t)| t).sum();
+    if total > 0.0 {
+        let stages: Vec<String> =
+            s.stage_seconds.iter().map(|(name, t)| format!("{name} {:.0} %", 100.0 * t / total)).collect();
+        line("time per stage", stages.join(", "));
+    }
     line("output", format!("{} ({} frames)", dir.display(), s.frames));
     let _ = write!(std::io::stderr(), "{text}");
 }
