@@ -185,3 +185,31 @@ fn three_dimensional_still_water_stays_still() {
     let expect = 1000.0 * 9.81 * (ly - 0.5 * dx);
     assert!((pb - expect).abs() < 0.05 * 1000.0 * 9.81 * ly, "bottom pressure {pb} Pa, expected {expect} Pa");
 }
+
+#[test]
+fn an_inclined_wall_holds_water() {
+    // Walls are polylines at any angle: water against a 45° wall for 0.5 s.
+    let text = r#"(
+        version: 1,
+        name: "inclined",
+        resolution: (dx: 0.025),
+        time: (end: 0.5),
+        materials: { "water": Water(density: 1000.0, viscosity: 1.0e-3, alpha: 0.05) },
+        bodies: [ (material: "water", shape: Polygon(points: [(0.0, 0.0), (0.5, 0.0), (0.5, 0.5), (-0.5, 0.5)])) ],
+        walls: [ (name: "tank", points: [(-0.7, 0.7), (0.0, 0.0), (0.5, 0.0), (0.5, 0.7)]) ],
+        output: (every: 0.1),
+    )"#;
+    let s = terrasph::scenario::load_str(text, "inclined.ron", &[]).unwrap();
+    let mut sim = from_scenario::scene_from_scenario(&s).unwrap().build().unwrap();
+    sim.run(|_| true).unwrap();
+    let ps = sim.particles();
+    for p in ps.iter().filter(|p| p.material.0 == 0) {
+        // distance to the 45° wall line y = −x is (x + y)/√2; to the floor y; to the right wall 0.5 − x
+        assert!(
+            p.x.x + p.x.y > 0.0 && p.x.y > 0.0 && p.x.x < 0.5,
+            "particle {} through a wall at {:?}",
+            p.id,
+            p.x
+        );
+    }
+}
