@@ -1,14 +1,17 @@
-//! The command line: clap types for `terrasph run` and `terrasph check`.
+//! The command line: clap types for `terrasph run`, `terrasph check` and `terrasph validate`.
 
 use std::num::NonZeroUsize;
 use std::path::PathBuf;
 
+use clap::builder::TypedValueParser as _;
 use clap::{Args, Parser, Subcommand};
+use terrasph_validation::Case;
 
 const EXAMPLES: &str = "\
 Examples:
   terrasph check assets/scenarios/dam_break.ron
   terrasph run assets/scenarios/dam_break.ron --out out/dam --set time.end=0.5 --threads 4
+  terrasph validate hydrostatic poiseuille --out validation/report
 
 Exit status: 0 success, 1 the run failed while stepping (e.g. instability),
 2 bad input (scenario, --set, missing file, unwritable output).
@@ -40,6 +43,13 @@ pub enum Command {
         after_help = "Example:\n  terrasph check assets/scenarios/dam_break.ron --set resolution.dx=0.02"
     )]
     Check(CheckArgs),
+    /// Run the validation cases of VALIDATION.md at full resolution and write a report.
+    ///
+    /// Writes report.md, results.json and one SVG figure per case into the output folder and
+    /// prints the table of checks. Exit status 0 if every check passes, 1 if any fails.
+    /// The full set takes several minutes.
+    #[command(after_help = "Example:\n  terrasph validate dam-break --out validation/report")]
+    Validate(ValidateArgs),
 }
 
 /// Logging flags, shared by every subcommand.
@@ -73,7 +83,7 @@ pub struct RunArgs {
     /// Output folder; default `out/<scenario name>`.
     #[arg(long, value_name = "DIR", help = "Output folder [default: out/<scenario name>]")]
     pub out: Option<PathBuf>,
-    /// Worker threads [default: RAYON_NUM_THREADS, else all cores].
+    /// Worker threads \[default: RAYON_NUM_THREADS, else all cores\].
     #[arg(long, value_name = "N")]
     pub threads: Option<NonZeroUsize>,
 }
@@ -84,4 +94,19 @@ pub struct CheckArgs {
     /// Scenario and overrides.
     #[command(flatten)]
     pub scenario: ScenarioArgs,
+}
+
+/// Arguments of `terrasph validate`.
+#[derive(Debug, Clone, Args)]
+pub struct ValidateArgs {
+    /// Cases to run [default: all].
+    #[arg(
+        value_name = "CASE",
+        value_parser = clap::builder::PossibleValuesParser::new(Case::names())
+            .map(|s| s.parse::<Case>().expect("a listed case name"))
+    )]
+    pub cases: Vec<Case>,
+    /// Output folder for report.md, results.json and the figures.
+    #[arg(long, value_name = "DIR", default_value = "validation/report")]
+    pub out: PathBuf,
 }

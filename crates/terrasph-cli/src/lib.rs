@@ -3,7 +3,8 @@
 //! an exit code.
 //!
 //! Exit codes: 0 success; 1 a run that failed while stepping (e.g. an
-//! instability — frames written so far and `summary.json` stay); 2 bad
+//! instability — frames written so far and `summary.json` stay) or a
+//! validation check outside its tolerance; 2 bad
 //! input (scenario problems, missing file, bad `--set`, unwritable output,
 //! bad command-line arguments). Errors are printed to stderr as
 //! `error: <message>`; a user mistake never panics.
@@ -15,6 +16,7 @@ pub mod error;
 pub mod logging;
 pub mod progress;
 pub mod run_cmd;
+pub mod validate_cmd;
 
 use std::ffi::OsString;
 use std::io::Write as _;
@@ -52,6 +54,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
     match &cli.command {
         Command::Run(args) => run_cmd::run(args, cli.verbosity),
         Command::Check(args) => check_cmd::check(args),
+        Command::Validate(args) => validate_cmd::validate(args, cli.verbosity),
     }
 }
 

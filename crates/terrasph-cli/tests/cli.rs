@@ -100,6 +100,20 @@ fn help_and_version() {
 }
 
 #[test]
+fn validate_help_lists_the_cases() {
+    // The real validation runs take minutes; only the command line is tested here.
+    let out = terrasph(["validate", "--help"]);
+    assert_exit(&out, 0);
+    let help = stdout(&out);
+    for part in ["dam-break", "hydrostatic", "poiseuille", "--out", "validation/report", "report.md"] {
+        assert!(help.contains(part), "validate help lacks `{part}`:\n{help}");
+    }
+    let out = terrasph(["validate", "no-such-case"]);
+    assert_exit(&out, 2);
+    assert!(stderr(&out).contains("no-such-case"), "{}", stderr(&out));
+}
+
+#[test]
 fn bad_arguments_exit_2() {
     let out = terrasph(["run", "x.ron", "--threads", "0"]);
     assert_exit(&out, 2);

@@ -1,0 +1,326 @@
+//! terrasph-validation: the full variants of the validation cases of `VALIDATION.md`.
+//!
+//! Each case loads a shipped scenario (`assets/scenarios/*.ron`) with `--set`-style
+//! overrides, runs it at the resolutions the case asks for, measures its observable and
+//! compares it with the reference (experimental data in `validation/data/`, or an analytic
+//! solution) under the tolerance of `VALIDATION.md`. [`run`] runs a list of cases and writes
+//! `report.md`, `results.json` and one SVG figure per case into an output folder; the
+//! `terrasph validate` command is a thin wrapper around it.
+//!
+//! Units are SI unless a field says otherwise; dimensionless numbers say what they are scaled
+//! by.
+#![warn(missing_docs)]
+
+pub mod dam_break;
+pub mod data;
+pub mod hydrostatic;
+pub mod poiseuille;
+pub mod report;
+pub mod svg;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use glam::DVec2;
+use serde::Serialize;
+use terrasph_engine::Simulation;
+use terrasph_engine::from_scenario::scene_from_scenario;
+
+pub use report::{CaseReport, Check, Report, RunInfo, Table, Verdict};
+
+/// A validation case (numbered as in `VALIDATION.md`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Case {
+    /// Case 2: dam break, surge front against Koshizuka & Oka and Martin & Moyce.
+    DamBreak,
+    /// Case 1: still water at rest in a tank.
+    Hydrostatic,
+    /// Case 3: Poiseuille flow (Morris, Fox & Zhu 1997).
+    Poiseuille,
+}
+
+impl Case {
+    /// Every case, in the order `terrasph validate` runs them by default.
+    pub const ALL: [Case; 3] = [Case::Hydrostatic, Case::DamBreak, Case::Poiseuille];
+
+    /// The name on the command line (`dam-break`, `hydrostatic`, `poiseuille`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Case::DamBreak => "dam-break",
+            Case::Hydrostatic => "hydrostatic",
+            Case::Poiseuille => "poiseuille",
+        }
+    }
+
+    /// Every command-line name.
+    pub fn names() -> Vec<&'static str> {
+        Case::ALL.iter().map(|c| c.name()).collect()
+    }
+
+    /// The title in the report.
+    pub fn title(self) -> &'static str {
+        match self {
+            Case::DamBreak => "Case 2: dam break (Koshizuka & Oka 1996; Martin & Moyce 1952)",
+            Case::Hydrostatic => "Case 1: still water at rest (hydrostatic tank)",
+            Case::Poiseuille => "Case 3: Poiseuille flow (Morris, Fox & Zhu 1997)",
+        }
+    }
+}
+
+impl std::fmt::Display for Case {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Case {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Case::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| format!("unknown case `{s}` (expected one of: {})", Case::names().join(", ")))
+    }
+}
+
+/// Why a validation could not be carried out (a case that misses its tolerance is not an
+/// error: it is reported as failing in the [`Report`]).
+#[derive(Debug, thiserror::Error)]
+pub enum ValidationError {
+    /// A scenario could not be loaded (or an override did not apply).
+    #[error(transparent)]
+    Scenario(#[from] terrasph_scenario::ScenarioError),
+    /// A scenario could not be built into a simulation.
+    #[error("{scenario}: {source}")]
+    Build {
+        /// Scenario file.
+        scenario: String,
+        /// What the engine said.
+        source: terrasph_engine::BuildError,
+    },
+    /// A run failed while stepping.
+    #[error("run `{run}` failed: {source}")]
+    Run {
+        /// Which run.
+        run: String,
+        /// What the engine said.
+        source: terrasph_engine::SimError,
+    },
+    /// Reference data could not be read.
+    #[error("reference data {path}: {message}")]
+    Data {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A scenario lacks what the case measures (e.g. a probe).
+    #[error("{0}")]
+    Setup(String),
+    /// Writing the report failed.
+    #[error(transparent)]
+    Output(#[from] terrasph_io::OutputError),
+}
+
+impl ValidationError {
+    /// Whether the error is in the output (unwritable folder) rather than in a run.
+    pub fn is_output_error(&self) -> bool {
+        matches!(self, ValidationError::Output(_))
+    }
+}
+
+/// The workspace folder this crate was built in (holds `assets/` and `validation/`).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").components().collect()
+}
+
+/// Path of a shipped scenario, `assets/scenarios/<file>`.
+pub fn scenario_path(file: &str) -> PathBuf {
+    workspace_root().join("assets/scenarios").join(file)
+}
+
+/// Path of a reference data file, `validation/data/<file>`.
+pub fn data_path(file: &str) -> PathBuf {
+    workspace_root().join("validation/data").join(file)
+}
+
+/// One simulation a case runs: a shipped scenario and `--set` overrides.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    /// Label in the report (e.g. `L/dx = 40`).
+    pub label: String,
+    /// Scenario file name in `assets/scenarios/`.
+    pub scenario: &'static str,
+    /// `PATH=VALUE` overrides, applied in order.
+    pub sets: Vec<String>,
+}
+
+impl RunSpec {
+    /// The equivalent `terrasph run` command line.
+    pub fn command(&self) -> String {
+        let mut c = format!("terrasph run assets/scenarios/{}", self.scenario);
+        for s in &self.sets {
+            c.push_str(&format!(" --set {s}"));
+        }
+        c
+    }
+
+    /// Load, override and build the simulation.
+    pub fn build(&self) -> Result<Simulation<DVec2>, ValidationError> {
+        let path = scenario_path(self.scenario);
+        let scenario = terrasph_scenario::load(&path, &self.sets)?;
+        scene_from_scenario(&scenario)
+            .and_then(|scene| scene.build())
+            .map_err(|source| ValidationError::Build { scenario: path.display().to_string(), source })
+    }
+
+    /// Run `sim` to its end time, reporting progress every tenth of it; returns what the run
+    /// cost.
+    pub fn run(
+        &self,
+        case: Case,
+        sim: &mut Simulation<DVec2>,
+        progress: &mut dyn FnMut(&str),
+    ) -> Result<RunInfo, ValidationError> {
+        self.run_sampled(case, sim, progress, f64::INFINITY, &mut |_| {})
+    }
+
+    /// Like [`RunSpec::run`], and call `sample` on the initial state and then after the
+    /// first step at or past every multiple of `every` \[s\] of simulated time.
+    pub fn run_sampled(
+        &self,
+        case: Case,
+        sim: &mut Simulation<DVec2>,
+        progress: &mut dyn FnMut(&str),
+        every: f64,
+        sample: &mut dyn FnMut(&mut Simulation<DVec2>),
+    ) -> Result<RunInfo, ValidationError> {
+        let end = sim.end_time;
+        let particles = sim.particle_count();
+        progress(&format!("{case} {}: {particles} particles to t = {end:.4} s", self.label));
+        let start = Instant::now();
+        let failed = |source| ValidationError::Run { run: format!("{case} {}", self.label), source };
+        let (mut next_report, mut next_sample) = (0.1, 0.0);
+        if every.is_finite() {
+            sample(sim);
+            next_sample = every;
+        }
+        while sim.finished().is_none() {
+            sim.step().map_err(failed)?;
+            let (time, step) = (sim.clock().time, sim.clock().step);
+            if every.is_finite() && time >= next_sample * (1.0 - 1e-9) {
+                sample(sim);
+                while next_sample <= time * (1.0 + 1e-9) {
+                    next_sample += every;
+                }
+            }
+            if time >= next_report * end {
+                progress(&format!(
+                    "{case} {}: {:3.0} % (t = {time:.4} s, {step} steps, {:.0} s)",
+                    self.label,
+                    100.0 * time / end,
+                    start.elapsed().as_secs_f64()
+                ));
+                while next_report * end <= time {
+                    next_report += 0.1;
+                }
+            }
+        }
+        sim.flush().map_err(failed)?;
+        let wall_time = start.elapsed().as_secs_f64();
+        let clock = sim.clock();
+        Ok(RunInfo {
+            label: self.label.clone(),
+            command: self.command(),
+            particles,
+            steps: clock.step,
+            simulated_time: clock.time,
+            wall_time,
+        })
+    }
+}
+
+/// Run `cases` in order, write `report.md`, `results.json` and the figures into `out`
+/// (created if missing), and return the report. `progress` receives one-line messages
+/// while the runs go.
+pub fn run(cases: &[Case], out: &Path, mut progress: impl FnMut(&str)) -> Result<Report, ValidationError> {
+    let start = Instant::now();
+    std::fs::create_dir_all(out)
+        .map_err(|error| terrasph_io::OutputError::CreateDir { path: out.to_path_buf(), error })?;
+    let mut reports = Vec::new();
+    for &case in cases {
+        progress(&format!("{case}: starting"));
+        let r = match case {
+            Case::DamBreak => dam_break::run(out, &mut progress)?,
+            Case::Hydrostatic => hydrostatic::run(out, &mut progress)?,
+            Case::Poiseuille => poiseuille::run(out, &mut progress)?,
+        };
+        progress(&format!("{case}: {}", if r.passed { "pass" } else { "FAIL" }));
+        reports.push(r);
+    }
+    let mut command = String::from("terrasph validate");
+    for c in cases {
+        command.push(' ');
+        command.push_str(c.name());
+    }
+    command.push_str(&format!(" --out {}", out.display()));
+    let report = Report::new(command, reports, start.elapsed().as_secs_f64(), rayon::current_num_threads());
+    report.write(out)?;
+    Ok(report)
+}
+
+/// `x` with `sig` significant digits, in plain notation for moderate magnitudes.
+pub fn sig(x: f64, sig: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let mag = x.abs().log10().floor() as i32;
+    if !(-4..6).contains(&mag) {
+        return format!("{x:.*e}", sig.saturating_sub(1));
+    }
+    let decimals = (sig as i32 - 1 - mag).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+/// Like [`sig`], without trailing zeros (for values written into commands).
+pub fn sig_trim(x: f64, digits: usize) -> String {
+    let s = sig(x, digits);
+    match s.split_once('e') {
+        Some((m, e)) if m.contains('.') => format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.')),
+        Some(_) => s,
+        None if s.contains('.') => s.trim_end_matches('0').trim_end_matches('.').to_string(),
+        None => s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn case_names_round_trip() {
+        for c in Case::ALL {
+            assert_eq!(c.name().parse::<Case>(), Ok(c));
+        }
+        assert!("soil".parse::<Case>().is_err());
+    }
+
+    #[test]
+    fn assets_are_found() {
+        assert!(scenario_path("dam_break.ron").is_file());
+        assert!(data_path("dam_break_front_koshizuka_oka.csv").is_file());
+    }
+
+    #[test]
+    fn significant_digits() {
+        assert_eq!(sig(1.23456, 3), "1.23");
+        assert_eq!(sig(0.012345, 2), "0.012");
+        assert_eq!(sig(2.5e-5, 3), "2.50e-5");
+        assert_eq!(sig(1234.5, 3), "1234");
+        assert_eq!(sig_trim(0.146 / 20.0, 6), "0.0073");
+        assert_eq!(sig_trim(0.25879, 6), "0.25879");
+        assert_eq!(sig_trim(2.5e-5, 6), "2.5e-5");
+        assert_eq!(sig_trim(100.0, 6), "100");
+    }
+}
