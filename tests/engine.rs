@@ -213,3 +213,34 @@ fn an_inclined_wall_holds_water() {
         );
     }
 }
+
+#[test]
+fn density_diffusion_smooths_density_noise() {
+    // A free blob without gravity, stirred: density fluctuations are smaller with δ = 0.1.
+    let spread = |delta: f64| {
+        let dx = 0.02;
+        let mut scene = Scene::<DVec2>::new("blob", dx);
+        scene.gravity = DVec2::ZERO;
+        scene.density_diffusion = delta;
+        let w = scene.add_material(
+            "water",
+            MaterialSpec::Water(WaterSpec { sound_speed: Some(20.0), alpha: 0.0, ..WaterSpec::default() }),
+        );
+        scene.add_box(w, DVec2::ZERO, DVec2::new(0.4, 0.4), DVec2::ZERO, false);
+        for p in &mut scene.particles {
+            p.v = DVec2::new((31.0 * p.x.y).sin(), (37.0 * p.x.x).cos()) * 0.5;
+        }
+        scene.max_steps = Some(200);
+        scene.end_time = 10.0;
+        let mut sim = scene.build().unwrap();
+        sim.run(|_| true).unwrap();
+        let ps = sim.particles();
+        let inner: Vec<f64> =
+            ps.iter().filter(|p| (p.x - DVec2::splat(0.2)).length() < 0.1).map(|p| p.rho).collect();
+        let mean = inner.iter().sum::<f64>() / inner.len() as f64;
+        (inner.iter().map(|r| (r - mean) * (r - mean)).sum::<f64>() / inner.len() as f64).sqrt()
+    };
+    let (plain, diffused) = (spread(0.0), spread(0.1));
+    eprintln!("density spread: {plain:.3} kg/m^3 without, {diffused:.3} with delta = 0.1");
+    assert!(diffused < 0.7 * plain, "density diffusion did not smooth: {diffused} vs {plain}");
+}

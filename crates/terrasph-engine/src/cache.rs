@@ -25,6 +25,12 @@ pub struct PairMaterial {
     pub boundary: bool,
     /// Dynamic viscosity for the laminar term of Morris et al. (1997) \[Pa·s\]; 0 = off.
     pub morris_mu: f64,
+    /// Takes part in density diffusion (set by the water plugin).
+    pub diffusive: bool,
+    /// Reference density ρ₀ \[kg/m³\].
+    pub rho0: f64,
+    /// Reference sound speed c₀ \[m/s\].
+    pub c0: f64,
 }
 
 /// Rates produced by the force stage for one particle.
@@ -243,6 +249,9 @@ pub fn build_cache<V: Vector>(
                 group: m.group,
                 boundary: m.boundary,
                 morris_mu: 0.0,
+                diffusive: false,
+                rho0: m.rho0,
+                c0: m.c0,
             })
             .collect();
     }

@@ -26,6 +26,8 @@ pub struct SimConfig<V: Vector> {
     pub density: DensityMode,
     /// Gravity (or any uniform body force per unit mass) \[m/s²\].
     pub gravity: V,
+    /// Density diffusion δ (Molteni & Colagrossi 2009; Fourtakas et al. 2019) \[-\], 0 = off.
+    pub density_diffusion: f64,
     /// Courant factor C of Eqs. 48–49 \[-\].
     pub cfl: f64,
     /// Largest allowed step \[s\].

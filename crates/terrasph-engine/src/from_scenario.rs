@@ -36,6 +36,7 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
         sc::DensityMode::Summation => DensityMode::Summation,
     };
     scene.gravity = v(s.gravity);
+    scene.density_diffusion = s.numerics.density_diffusion;
     scene.cfl = s.time.cfl;
     scene.dt_max = s.time.dt_max;
     scene.dt_fixed = s.time.dt_fixed;

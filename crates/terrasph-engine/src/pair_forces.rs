@@ -3,6 +3,9 @@
 //! - continuity, Dρ_i/Dt = Σ_j m_j v_ij · ∇_i W_ij (Bui et al. 2007, Eq. 19) \[kg/m³/s\];
 //! - momentum, Dv_i/Dt = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j² − Π_ij δ) · ∇_i W_ij + g (Eq. 22 with
 //!   the artificial viscosity Π of Eqs. 38–40; σ = −p δ + s, Eq. 26) \[m/s²\];
+//! - optionally density diffusion (Molteni & Colagrossi 2009, with the hydrostatic correction of
+//!   Fourtakas et al. 2019) between particles of diffusive materials of one group:
+//!   Dρ_i += δ h c₀ Σ_j 2 [(ρ_j − ρ_i) − ρ₀ g·x_ji / c₀²] (x_ji·∇_i W_ij)/(r_ij² + 0.01 h²) m_j/ρ_j;
 //! - optionally the artificial stress against the tensile instability (Monaghan 2000; Gray,
 //!   Monaghan & Swift 2001): Σ_j m_j f_ij⁴ (R_i + R_j)·∇_i W_ij, f_ij = W(r_ij)/W(dx);
 //! - optionally the laminar viscosity of Morris, Fox & Zhu (1997, Eq. 8),
@@ -25,6 +28,59 @@ pub const MIN_CHUNK: usize = 256;
 /// System: run the pair pass with the scene's kernel.
 pub fn pair_forces<V: Vector>(mut cache: ResMut<ParticleCache<V>>, config: Res<SimConfig<V>>) {
     pair_forces_pass(&mut cache, config.kernel, config.h, config.gravity);
+    if config.density_diffusion > 0.0 {
+        density_diffusion_pass(&mut cache, config.kernel, config.h, config.gravity, config.density_diffusion);
+    }
+}
+
+/// Density diffusion, added to the rates of the pair pass (see the module doc).
+pub fn density_diffusion_pass<V: Vector>(
+    cache: &mut ParticleCache<V>,
+    kernel: KernelKind,
+    h: f64,
+    g: V,
+    delta: f64,
+) {
+    match kernel {
+        KernelKind::CubicSpline => diffusion(cache, CubicSpline::new(h, V::DIM), g, delta),
+        KernelKind::WendlandC2 => diffusion(cache, WendlandC2::new(h, V::DIM), g, delta),
+    }
+}
+
+fn diffusion<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, g: V, delta: f64) {
+    let ParticleCache { pos, rates, materials, grid, records, .. } = cache;
+    let (pos, materials, grid, recs) = (&*pos, &*materials, &*grid, &*records);
+    let h = kernel.h();
+    let s2 = kernel.support() * kernel.support();
+    let eps_h2 = EPS * h * h;
+    rates.par_iter_mut().with_min_len(MIN_CHUNK).enumerate().for_each(|(i, out)| {
+        let ri = recs[i];
+        let mi = materials[ri.mat as usize];
+        if mi.boundary || !mi.diffusive {
+            return;
+        }
+        let k = delta * h * mi.c0;
+        let hydro = mi.rho0 / (mi.c0 * mi.c0);
+        let xi = pos[i];
+        let mut d_rho = 0.0;
+        grid.for_each_candidate(i, |j| {
+            let d = grid.min_image(xi - pos[j]);
+            let r2 = d.length_squared();
+            if r2 >= s2 || j == i {
+                return;
+            }
+            let rj = recs[j];
+            let mj = materials[rj.mat as usize];
+            if mj.boundary || !mj.diffusive || mj.group != mi.group {
+                return;
+            }
+            let grad = d * kernel.grad_factor(r2.sqrt());
+            // x_ji = −d; the hydrostatic part ρ₀ g·x_ji / c₀² is removed (Fourtakas et al. 2019)
+            let drho_dyn = (rj.rho - ri.rho) - hydro * g.dot(-d);
+            d_rho += 2.0 * drho_dyn * (-d).dot(grad) / (r2 + eps_h2) * rj.m / rj.rho;
+        });
+        out.drho += k * d_rho;
+    });
 }
 
 /// The work of [`pair_forces`] on plain data.

@@ -138,6 +138,8 @@ pub struct Scene<V: Vector> {
     pub kernel: KernelKind,
     /// Density by continuity or summation.
     pub density: DensityMode,
+    /// Density diffusion δ \[-\], 0 = off.
+    pub density_diffusion: f64,
     /// Gravity \[m/s²\].
     pub gravity: V,
     /// Courant factor \[-\].
@@ -179,6 +181,7 @@ impl<V: Vector> Scene<V> {
             h_over_dx: 1.3,
             kernel: KernelKind::CubicSpline,
             density: DensityMode::Continuity,
+            density_diffusion: 0.0,
             gravity: g,
             cfl: 0.25,
             dt_max: None,

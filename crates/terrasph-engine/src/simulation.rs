@@ -401,6 +401,7 @@ impl<V: Vector> Scene<V> {
             h,
             kernel: scene.kernel,
             density: scene.density,
+            density_diffusion: scene.density_diffusion,
             gravity: scene.gravity,
             cfl: scene.cfl,
             dt_max: scene.dt_max,

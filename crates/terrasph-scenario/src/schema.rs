@@ -148,6 +148,11 @@ pub struct Numerics {
     /// How density evolves. Default: [`DensityMode::Continuity`].
     #[serde(default)]
     pub density: DensityMode,
+    /// Density diffusion δ of Molteni & Colagrossi (2009) with the hydrostatic correction of
+    /// Fourtakas et al. (2019), between water particles, in \[0, 1\]. Default: 0 (off, as in
+    /// the paper); 0.1 is the usual value.
+    #[serde(default)]
+    pub density_diffusion: f64,
 }
 
 /// Smoothing kernel function.

@@ -368,6 +368,14 @@ impl Checker {
         }
 
         // Output.
+        let delta = s.numerics.density_diffusion;
+        if !(delta.is_finite() && (0.0..=1.0).contains(&delta)) {
+            self.push(
+                "numerics.density_diffusion",
+                "0 <= density_diffusion <= 1",
+                format!("density diffusion must be in [0, 1], got {delta}"),
+            );
+        }
         self.positive("output.every", "output interval", s.output.every, "s");
         if let Some(v) = s.output.probe_every {
             self.positive("output.probe_every", "probe interval", v, "s");

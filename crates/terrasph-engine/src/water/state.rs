@@ -21,6 +21,7 @@ pub fn water_state_pass<V: Vector>(cache: &mut ParticleCache<V>, water: &WaterMa
     for (m, pm) in cache.materials.iter_mut().enumerate() {
         if let Some(Some(w)) = water.by_material.get(m) {
             pm.morris_mu = if w.model == ViscosityModel::Morris { w.mu } else { 0.0 };
+            pm.diffusive = true;
         } else if pm.boundary {
             pm.morris_mu = wall_mu;
         }
