@@ -36,9 +36,6 @@ pub fn dam_break(dx: f64) -> Scene<DVec2> {
     let sides = fluid_sides(&tank, &body, (LAYERS as f64 + 2.0) * dx);
     // As `from_scenario` lays a `Particles` wall (the normals only matter for no-slip walls).
     let laid = wall_particles_with_normals(&tank, &sides, dx, LAYERS);
-    if std::env::var_os("TIGHT").is_some() {
-        scene.domain = Some((DVec2::new(-0.1, -0.1), DVec2::new(4.1, 3.6)));
-    }
     scene.particle_walls.push(ParticleWallSpec {
         name: "tank".into(),
         points: laid.iter().map(|p| p.0).collect(),
