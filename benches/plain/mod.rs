@@ -19,9 +19,9 @@
 use glam::DVec2;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
-use terrasph::core::{StepBound, StepLimit, SymTensor, Vector, particle_bound};
+use terrasph::core::{SymTensor, Vector};
 use terrasph::engine::cache::Rates;
-use terrasph::engine::integrate::MAX_GROWTH;
+use terrasph::engine::integrate::step_bound;
 use terrasph::engine::pair_forces::pair_forces_pass;
 use terrasph::engine::walls::WallParticleModel;
 use terrasph::engine::walls::particles::extrapolate_pass;
@@ -298,46 +298,8 @@ impl PlainSim {
 
     /// `choose_time_step`, same reduction as the engine.
     fn time_step(&self) -> f64 {
-        let cfg = &self.config;
-        if let Some(dt) = cfg.dt_fixed {
-            return dt;
-        }
-        let mats = self.registry.entries();
-        let cache = &self.cache;
-        let (h, cfl) = (cfg.h, cfg.cfl);
-        let mut b = (0..cache.len())
-            .into_par_iter()
-            .with_min_len(1024)
-            .filter(|&i| !mats[cache.mat[i] as usize].boundary)
-            .map(|i| {
-                let m = &mats[cache.mat[i] as usize];
-                let r = &cache.rates[i];
-                particle_bound(
-                    cfl,
-                    h,
-                    cache.c[i],
-                    m.viscosity.alpha,
-                    m.viscosity.beta,
-                    r.max_phi,
-                    r.acc.length(),
-                    m.nu,
-                )
-            })
-            .reduce(|| StepBound::NONE, StepBound::min);
-        if let Some(max) = cfg.dt_max {
-            b = b.with(max, StepLimit::Max);
-        }
-        if self.dt_prev > 0.0 && b.dt > MAX_GROWTH * self.dt_prev {
-            b.dt = MAX_GROWTH * self.dt_prev;
-        }
-        // Land the last step on the end time, as the engine does.
-        if let Some(end) = self.stop_at {
-            let left = end - self.time;
-            if left > 0.0 && left <= 1.01 * b.dt {
-                return left;
-            }
-        }
-        b.dt
+        step_bound(&self.cache, self.registry.entries(), &self.config, self.dt_prev, self.time, self.stop_at)
+            .dt
     }
 
     /// `leapfrog` (in id order with rayon) and `advance_clock`.

@@ -21,6 +21,56 @@ use terrasph_core::{StepBound, StepLimit, Vector, particle_bound};
 /// Largest step growth between two steps (keeps the variable-step leap-frog smooth).
 pub const MAX_GROWTH: f64 = 1.1;
 
+/// Δtⁿ from the rates in `cache` (Eqs. 48–50 per particle, the smallest over the moving
+/// particles), then `dt_max`, growth at most [`MAX_GROWTH`] × `dt_prev`, and the last step
+/// shortened to land on `stop_at` (a step at most 1 % longer than the criterion allows is taken
+/// rather than leaving a sliver). Shared by the system and the plain-vector benchmark.
+pub fn step_bound<V: Vector>(
+    cache: &ParticleCache<V>,
+    mats: &[crate::MaterialInfo],
+    config: &SimConfig<V>,
+    dt_prev: f64,
+    time: f64,
+    stop_at: Option<f64>,
+) -> StepBound {
+    if let Some(dt) = config.dt_fixed {
+        return StepBound { dt, limit: StepLimit::Fixed };
+    }
+    let (h, cfl) = (config.h, config.cfl);
+    let mut b = (0..cache.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .filter(|&i| !mats[cache.mat[i] as usize].boundary)
+        .map(|i| {
+            let m = &mats[cache.mat[i] as usize];
+            let r = &cache.rates[i];
+            particle_bound(
+                cfl,
+                h,
+                cache.c[i],
+                m.viscosity.alpha,
+                m.viscosity.beta,
+                r.max_phi,
+                r.acc.length(),
+                m.nu,
+            )
+        })
+        .reduce(|| StepBound::NONE, StepBound::min);
+    if let Some(max) = config.dt_max {
+        b = b.with(max, StepLimit::Max);
+    }
+    if dt_prev > 0.0 && b.dt > MAX_GROWTH * dt_prev {
+        b.dt = MAX_GROWTH * dt_prev;
+    }
+    if let Some(end) = stop_at {
+        let left = end - time;
+        if left > 0.0 && left <= 1.01 * b.dt {
+            b = StepBound { dt: left, limit: StepLimit::EndTime };
+        }
+    }
+    b
+}
+
 /// System: choose Δtⁿ from the rates just computed. Reads the cache (sound speed,
 /// acceleration, max φ), the materials (α, β, ν) and the config; writes `SimClock::dt`.
 pub fn choose_time_step<V: Vector>(
@@ -29,48 +79,7 @@ pub fn choose_time_step<V: Vector>(
     config: Res<SimConfig<V>>,
     mut clock: ResMut<SimClock>,
 ) {
-    let bound = if let Some(dt) = config.dt_fixed {
-        StepBound { dt, limit: StepLimit::Fixed }
-    } else {
-        let mats = registry.entries();
-        let h = config.h;
-        let cfl = config.cfl;
-        let mut b = (0..cache.len())
-            .into_par_iter()
-            .with_min_len(1024)
-            .filter(|&i| !mats[cache.mat[i] as usize].boundary)
-            .map(|i| {
-                let m = &mats[cache.mat[i] as usize];
-                let r = &cache.rates[i];
-                particle_bound(
-                    cfl,
-                    h,
-                    cache.c[i],
-                    m.viscosity.alpha,
-                    m.viscosity.beta,
-                    r.max_phi,
-                    r.acc.length(),
-                    m.nu,
-                )
-            })
-            .reduce(|| StepBound::NONE, StepBound::min);
-        if let Some(max) = config.dt_max {
-            b = b.with(max, StepLimit::Max);
-        }
-        if clock.dt_prev > 0.0 && b.dt > MAX_GROWTH * clock.dt_prev {
-            b.dt = MAX_GROWTH * clock.dt_prev;
-        }
-        b
-    };
-    // Land the last step on the end time (a step at most 1 % longer than the criterion
-    // allows is taken rather than leaving a sliver).
-    let mut bound = bound;
-    if let Some(end) = clock.stop_at {
-        let left = end - clock.time;
-        if left > 0.0 && left <= 1.01 * bound.dt {
-            bound = StepBound { dt: left, limit: StepLimit::EndTime };
-        }
-    }
+    let bound = step_bound(&cache, registry.entries(), &config, clock.dt_prev, clock.time, clock.stop_at);
     clock.dt = bound.dt;
     clock.last_limit = Some(bound.limit);
     if bound.limit == StepLimit::EndTime {

@@ -132,14 +132,10 @@ fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, model: &WallParticle
             })
             .collect()
     };
-    for (k, &w) in cache.boundary.clone().iter().enumerate() {
-        let w = w as usize;
-        let st = results[k].unwrap_or(WallState {
-            p: 0.0,
-            rho: model.rho0,
-            stress: SymTensor::ZERO,
-            v_visc: V::ZERO,
-        });
+    for (k, state) in results.into_iter().enumerate() {
+        let w = cache.boundary[k] as usize;
+        let st =
+            state.unwrap_or(WallState { p: 0.0, rho: model.rho0, stress: SymTensor::ZERO, v_visc: V::ZERO });
         cache.p[w] = st.p;
         cache.rho[w] = st.rho;
         cache.c[w] = model.c0;
