@@ -65,23 +65,25 @@ fn run(file: &str, v: f64) -> Outcome {
     Outcome { depth: last[1], width: last[2], eroded: last[3], excess, brought_in: b.brought_in }
 }
 
-fn case9(file: &str, speeds: &[f64]) {
+/// Run `file` at `speeds` (rising); a crater of more than 2 dx must form at `crater_speed`.
+fn case9(file: &str, speeds: &[f64], crater_speed: f64) {
     let runs: Vec<Outcome> = speeds.iter().map(|&v| run(file, v)).collect();
     for (r, &v) in runs.iter().zip(speeds) {
         assert!(r.brought_in > 0.0, "{file} at {v} m/s: no energy brought in");
-        // 100 m/s: known miss, `case9_energy_at_100_m_s` below
-        if v < 100.0 {
-            assert!(
-                r.excess <= ENERGY_TOLERANCE,
-                "{file} at {v} m/s: energy exceeds what entered by {}",
-                r.excess
-            );
-        }
+        assert!(
+            r.excess <= ENERGY_TOLERANCE,
+            "{file} at {v} m/s: energy exceeds what entered by {}",
+            r.excess
+        );
     }
-    // a crater at 25 m/s: deeper than 2 dx, with soil moved
+    // a crater at `crater_speed`: deeper than 2 dx, with soil moved
+    let k = speeds.iter().position(|&v| v == crater_speed).expect("crater speed among the speeds");
     assert!(
-        runs[1].depth > 2.0 * DX && runs[1].width > 0.0 && runs[1].eroded > 0.0,
-        "{file}: no crater at 25 m/s"
+        runs[k].depth > 2.0 * DX && runs[k].width > 0.0 && runs[k].eroded > 0.0,
+        "{file}: no crater at {crater_speed} m/s (depth {} m, width {} m, eroded {} kg/m)",
+        runs[k].depth,
+        runs[k].width,
+        runs[k].eroded
     );
     // deeper with jet speed, at the same simulated time
     for w in runs.windows(2).zip(speeds.windows(2)) {
@@ -97,30 +99,14 @@ fn case9(file: &str, speeds: &[f64]) {
 
 #[test]
 fn case9_jet_on_dry_soil_is_stable_and_digs_deeper_with_speed() {
-    // 100 m/s on dry soil: known miss, `case9_energy_at_100_m_s` below
-    case9("jet_dry.ron", &[1.0, 25.0]);
+    case9("jet_dry.ron", &[1.0, 25.0, 100.0], 25.0);
 }
 
 #[test]
 fn case9_jet_on_saturated_soil_is_stable_and_digs_deeper_with_speed() {
-    case9("jet_saturated.ron", &[1.0, 25.0, 100.0]);
-}
-
-/// Known miss (measured 2026-12-16 at dx = 1 cm): at 100 m/s on dry soil K + P + E exceeds
-/// K₀ + E₀ + in − out, and the watchdog (0.05 of the scene's energy scale) stops the run at
-/// step 679, t = 1.7 ms, with 9.9e2 J/m (5.5 % of what entered) created and 1.4e3 J/m of
-/// elastic energy stored in the soil; on saturated soil the excess stays at 1.05 %, against
-/// 10⁻⁴ or less at 1 and 25 m/s. Suspected: the one-way pore-pressure term at the impact
-/// pressures of a 100 m/s jet (not investigated). `cargo test --test jet -- --ignored`.
-#[test]
-#[ignore = "known miss: energy created by the 100 m/s jet on dry soil (the watchdog stops it at t = 1.7 ms)"]
-fn case9_energy_at_100_m_s() {
-    for file in ["jet_dry.ron", "jet_saturated.ron"] {
-        let r = run(file, 100.0);
-        assert!(
-            r.excess <= ENERGY_TOLERANCE,
-            "{file} at 100 m/s: energy exceeds what entered by {}",
-            r.excess
-        );
-    }
+    // In 20 ms at 25 m/s the saturated crater stays under 2 dx (0.009 m, measured 2026-12-16):
+    // the pore water now resists the skeleton's compression (the reaction of the pore-pressure
+    // term, docs/physics.md), so the jet first loads the layer undrained. It deepens with speed
+    // and is 0.087 m at 100 m/s.
+    case9("jet_saturated.ron", &[1.0, 25.0, 100.0], 100.0);
 }

@@ -13,8 +13,10 @@
 //! the pair force is F_ia = f_d,ia V_i V_a W_ia (on the soil; −F_ia on the water), so the soil
 //! gets a_i = Σ_a F_ia/m_i ≈ f_d/ρ̄_s and the water a_a = −Σ_i F_ia/(n_i m_a) ≈ −f_d/ρ̄_w: the
 //! accelerations of the Fix, equal and opposite pair by pair with the physical masses
-//! (m_i, n_i m_a). The pore-pressure term on the soil, −∇p_w/ρ_s, has no reaction on the water
-//! (the paper's model is one-way there).
+//! (m_i, n_i m_a). The pore-pressure term on the soil, −∇p_w/ρ_s, has no momentum reaction on
+//! the water (the paper's model is one-way there); its work is paid for by the water's
+//! internal energy through [`pore_reaction_density_rate`] (docs/physics.md, Fix beyond the
+//! paper), so the pair creates no energy.
 
 use crate::Vector;
 
@@ -130,39 +132,11 @@ impl LinearFit {
     /// The fitted (value, gradient), or `None` when the samples do not determine a plane
     /// (fewer than DIM + 1 samples in general position).
     pub fn solve<V: Vector>(&self) -> Option<(f64, V)> {
+        let inv = self.inverse::<V>()?;
         let n = V::DIM + 1;
-        if self.count < n {
-            return None;
-        }
-        let mut a = self.a;
-        let mut b = self.b;
-        let scale = (0..n).map(|i| a[i][i].abs()).fold(0.0, f64::max);
-        if scale <= 0.0 {
-            return None;
-        }
-        // Gaussian elimination with partial pivoting on the (DIM+1)² normal equations.
-        for col in 0..n {
-            let piv = (col..n).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-            if a[piv][col].abs() <= 1e-12 * scale {
-                return None;
-            }
-            a.swap(col, piv);
-            b.swap(col, piv);
-            for r in col + 1..n {
-                let f = a[r][col] / a[col][col];
-                for c in col..n {
-                    a[r][c] -= f * a[col][c];
-                }
-                b[r] -= f * b[col];
-            }
-        }
         let mut x = [0.0; 4];
-        for r in (0..n).rev() {
-            let mut s = b[r];
-            for c in r + 1..n {
-                s -= a[r][c] * x[c];
-            }
-            x[r] = s / a[r][r];
+        for (r, xr) in x.iter_mut().enumerate().take(n) {
+            *xr = (0..n).map(|c| inv[r][c] * self.b[c]).sum();
         }
         let mut g = V::ZERO;
         for k in 0..V::DIM {
@@ -170,6 +144,110 @@ impl LinearFit {
         }
         Some((x[0], g))
     }
+
+    /// The gradient part of the fit as a linear map of the samples, [`FitGradient`], or `None`
+    /// as for [`LinearFit::solve`].
+    pub fn gradient_map<V: Vector>(&self) -> Option<FitGradient> {
+        Some(FitGradient { inv: self.inverse::<V>()? })
+    }
+
+    /// A⁻¹ of the (DIM+1)² normal equations (Gauss–Jordan with partial pivoting), or `None`
+    /// when A is singular to 1e-12 of its largest diagonal entry.
+    fn inverse<V: Vector>(&self) -> Option<[[f64; 4]; 4]> {
+        let n = V::DIM + 1;
+        if self.count < n {
+            return None;
+        }
+        let mut a = self.a;
+        let mut inv = [[0.0; 4]; 4];
+        for (r, row) in inv.iter_mut().enumerate().take(n) {
+            row[r] = 1.0;
+        }
+        let scale = (0..n).map(|i| a[i][i].abs()).fold(0.0, f64::max);
+        if scale <= 0.0 {
+            return None;
+        }
+        for col in 0..n {
+            let piv = (col..n).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+            if a[piv][col].abs() <= 1e-12 * scale {
+                return None;
+            }
+            a.swap(col, piv);
+            inv.swap(col, piv);
+            let d = a[col][col];
+            for c in 0..n {
+                a[col][c] /= d;
+                inv[col][c] /= d;
+            }
+            for r in 0..n {
+                if r != col {
+                    let f = a[r][col];
+                    for c in 0..n {
+                        a[r][c] -= f * a[col][c];
+                        inv[r][c] -= f * inv[col][c];
+                    }
+                }
+            }
+        }
+        Some(inv)
+    }
+
+    /// The fitted gradient through [`FitGradient`]: g = Σ_a c_a f_a with the coefficients of
+    /// [`FitGradient::coefficient`] (equal to [`LinearFit::solve`]'s to rounding).
+    pub fn gradient<V: Vector>(&self, map: &FitGradient) -> V {
+        let mut g = V::ZERO;
+        for k in 0..V::DIM {
+            g.set(k, (0..=V::DIM).map(|c| map.inv[k + 1][c] * self.b[c]).sum());
+        }
+        g
+    }
+}
+
+/// The fitted gradient of a [`LinearFit`] as a linear map of its samples: g = Σ_a c_a f_a with
+/// c_a = w_a (A⁻¹ φ_a)₁..DIM, φ_a = (1, x_a − x₀), A = Σ_a w_a φ_a φ_aᵀ \[1/m\]. The pore-pressure
+/// term on a soil particle and its reaction on the water use the same c_a
+/// ([`pore_reaction_density_rate`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitGradient {
+    inv: [[f64; 4]; 4],
+}
+
+impl FitGradient {
+    /// c_a for a sample at offset `dx` = x_a − x₀ with weight `w` \[1/m\] (the gradient's
+    /// sensitivity to the sample's value).
+    #[inline]
+    pub fn coefficient<V: Vector>(&self, dx: V, w: f64) -> V {
+        let mut c = V::ZERO;
+        for k in 0..V::DIM {
+            let row = &self.inv[k + 1];
+            let mut s = row[0];
+            for j in 0..V::DIM {
+                s += row[j + 1] * dx.get(j);
+            }
+            c.set(k, w * s);
+        }
+        c
+    }
+}
+
+/// Reaction of the pore-pressure term on the water, as a density rate of water particle a
+/// \[kg/m³/s\] (docs/physics.md, **Fix** beyond the paper: energy of the pore-pressure term):
+/// dρ_a/dt += ρ_a²/m_a · (m_i/ρ_s) c_ia · v_i for each soil particle i whose fitted ∇p_w uses
+/// p_a with coefficient c_ia ([`FitGradient::coefficient`]). The soil's pore-pressure force
+/// −(m_i/ρ_s) Σ_a c_ia p_a does the work −Σ_a p_a (m_i/ρ_s) c_ia·v_i; this rate raises the
+/// water's internal energy m_a e(ρ_a) (de/dρ = p/ρ²) by exactly that work, so the pair
+/// creates no energy: the skeleton moving into the pores compresses the pore water
+/// (≈ −ρ_a ∇·((1 − n) v_s)). m in kg (kg/m in 2D), ρ in kg/m³, v in m/s.
+#[inline]
+pub fn pore_reaction_density_rate<V: Vector>(
+    rho_water: f64,
+    m_water: f64,
+    m_soil: f64,
+    rho_grain: f64,
+    c: V,
+    v_soil: V,
+) -> f64 {
+    rho_water * rho_water / m_water * (m_soil / rho_grain) * c.dot(v_soil)
 }
 
 #[cfg(test)]
@@ -258,5 +336,40 @@ mod tests {
         }
         assert!(line.solve::<DVec2>().is_none());
         assert!(LinearFit::default().solve::<DVec3>().is_none());
+    }
+
+    #[test]
+    fn the_pore_pressure_work_on_the_soil_is_paid_by_the_water_pair_by_pair() {
+        // a soil particle with scattered water neighbours on one side (a surface), arbitrary
+        // pressures and velocities: the soil's power plus the water's internal-energy rate is 0
+        let (m_i, rho_s, v_i) = (0.05, 2650.0, DVec2::new(0.7, -3.1));
+        let mut fit = LinearFit::default();
+        let mut samples = Vec::new();
+        for k in 0..17 {
+            let t = k as f64;
+            let d = DVec2::new(0.004 * (t * 1.7).sin(), 0.001 + 0.003 * (t * 0.9).cos().abs());
+            let (p, w, m, rho) = (1e5 * (1.0 + (t * 2.3).sin()), 1.0 + 0.1 * t, 0.025, 1000.0 + t);
+            fit.add(d, p, w);
+            samples.push((d, p, w, m, rho));
+        }
+        let map = fit.gradient_map::<DVec2>().unwrap();
+        let grad: DVec2 = fit.gradient(&map);
+        let (_, grad_solve) = fit.solve::<DVec2>().unwrap();
+        assert!((grad - grad_solve).length() <= 1e-9 * grad.length(), "{grad:?} {grad_solve:?}");
+        let by_coefficients: DVec2 = samples.iter().map(|&(d, p, w, ..)| map.coefficient(d, w) * p).sum();
+        assert!((grad - by_coefficients).length() <= 1e-9 * grad.length());
+        let soil_power = (-grad * (m_i / rho_s)).dot(v_i);
+        let water_rate: f64 = samples
+            .iter()
+            .map(|&(d, p, w, m, rho)| {
+                m * p / (rho * rho)
+                    * pore_reaction_density_rate(rho, m, m_i, rho_s, map.coefficient(d, w), v_i)
+            })
+            .sum();
+        assert!(soil_power.abs() > 1.0, "{soil_power}");
+        assert!((soil_power + water_rate).abs() <= 1e-12 * soil_power.abs(), "{soil_power} {water_rate}");
+        // a soil moving towards a water particle compresses it
+        let c = map.coefficient(DVec2::new(0.0, 0.003), 1.0);
+        assert!(pore_reaction_density_rate(1000.0, 0.025, m_i, rho_s, c, DVec2::new(0.0, 1.0)) > 0.0);
     }
 }

@@ -5,7 +5,9 @@ use crate::cache::ParticleCache;
 use crate::config::SimConfig;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
-use terrasph_core::seepage::{LinearFit, pair_drag_accelerations, pair_drag_force};
+use terrasph_core::seepage::{
+    FitGradient, LinearFit, pair_drag_accelerations, pair_drag_force, pore_reaction_density_rate,
+};
 use terrasph_core::{CubicSpline, Kernel, KernelKind, Vector, WendlandC2};
 
 /// Least number of water neighbours, as a multiple of the unknowns DIM + 1, for the
@@ -22,27 +24,47 @@ pub const FIT_MIN_WET_FRACTION: f64 = 0.5;
 /// pair drag F_ia = n_i² γ_w (v_a − v_i) V_i V_a W_ia \[N/m\] (γ_w = ρ_w · 9.81 m/s², V = m/ρ)
 /// adds F_ia/m_i to the soil and −F_ia/(n_i m_a) to the water (equal and opposite momentum,
 /// `terrasph_core::seepage`); the soil also gets the pore-pressure term −∇p_w/ρ_s \[m/s²\]
-/// with ∇p_w from a weighted linear fit of the water pressures around it (weights V_a W_ia;
-/// exact for a hydrostatic field next to a wall or a free surface), which has no reaction on
-/// the water; and both phases get the imposed mean gradient, −∇p̄/ρ_w and −∇p̄/ρ_s.
-/// Reads the cache's positions, velocities, masses, densities, pressures and materials;
-/// adds to its `rates.acc`.
+/// with ∇p_w = Σ_a c_ia p_a⁺ from a weighted linear fit of the water pressures around it,
+/// clipped at zero (p⁺ = max(p, 0): no suction, see [`coupling_pass`]; weights V_a W_ia; exact
+/// for a hydrostatic field next to a wall or a free surface), whose
+/// work the water pays for through the density rate of
+/// `terrasph_core::seepage::pore_reaction_density_rate` (the skeleton compresses the pore
+/// water; no energy is created); and both phases get the imposed mean gradient, −∇p̄/ρ_w and
+/// −∇p̄/ρ_s. Reads the cache's positions, velocities, masses, densities, pressures and
+/// materials; adds to its `rates.acc` and, for water next to seepage soil, `rates.drho`.
 pub fn seepage_coupling<V: Vector>(
     mut cache: ResMut<ParticleCache<V>>,
     seepage: Res<SeepageMaterials<V>>,
     config: Res<SimConfig<V>>,
+    mut fits: Local<Vec<Option<FitGradient>>>,
 ) {
+    let fits = &mut *fits;
     match config.kernel {
-        KernelKind::CubicSpline => coupling_pass(&mut cache, &seepage, CubicSpline::new(config.h, V::DIM)),
-        KernelKind::WendlandC2 => coupling_pass(&mut cache, &seepage, WendlandC2::new(config.h, V::DIM)),
+        KernelKind::CubicSpline => {
+            coupling_pass(&mut cache, &seepage, CubicSpline::new(config.h, V::DIM), fits)
+        }
+        KernelKind::WendlandC2 => {
+            coupling_pass(&mut cache, &seepage, WendlandC2::new(config.h, V::DIM), fits)
+        }
     }
 }
 
-/// The work of [`seepage_coupling`] on plain data.
+/// The work of [`seepage_coupling`] on plain data, in two parallel passes: the soil particles
+/// (drag, pore-pressure term, and each one's fit kept in `fits`), then the water particles
+/// (drag and the reaction of the pore-pressure term, from those fits). `fits` is scratch,
+/// resized to the particle count.
+///
+/// The fit takes p⁺ = max(p_a, 0) and the reaction acts on water with p_a > 0 only: water in
+/// tension neither pulls the skeleton nor is stretched by it. Without the clip the dry soil
+/// thrown up by a 100 m/s jet stretches the few water particles among it to half their density
+/// (tension of the order of −B, far beyond the cavitation of real pore water near −100 kPa);
+/// with it the pair still creates no energy, since a water particle whose pressure the force
+/// ignores gets no reaction.
 pub fn coupling_pass<V: Vector, K: Kernel>(
     cache: &mut ParticleCache<V>,
     seepage: &SeepageMaterials<V>,
     kernel: K,
+    fits: &mut Vec<Option<FitGradient>>,
 ) {
     let ParticleCache { pos, vel, mass, rho, p, mat, rates, materials, grid, .. } = cache;
     let (pos, vel, mass, rho, p, mat, materials, grid) =
@@ -52,10 +74,14 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
     let is_water = |i: usize| seepage.water.get(mat[i] as usize).copied().unwrap_or(false);
     let min_samples = FIT_SAMPLES_PER_UNKNOWN * (V::DIM + 1);
     let g_imp = seepage.imposed_gradient;
-    rates.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
-        let xi = pos[i];
-        let vol_i = mass[i] / rho[i];
-        if let Some(s) = soil_of(i) {
+    fits.clear();
+    fits.resize(pos.len(), None);
+    // pass 1: soil particles
+    rates.par_iter_mut().zip(fits.par_iter_mut()).with_min_len(256).enumerate().for_each(
+        |(i, (out, fit_out))| {
+            let Some(s) = soil_of(i) else { return };
+            let xi = pos[i];
+            let vol_i = mass[i] / rho[i];
             let mut fit = LinearFit::default();
             let mut wet = 0.0;
             let mut force = V::ZERO;
@@ -71,35 +97,54 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
                 let w = kernel.w(r2.sqrt());
                 let vol_a = mass[a] / rho[a];
                 wet += vol_a * w;
-                fit.add(d, p[a], vol_a * w);
+                // no suction: the pore water pushes the skeleton, it does not pull it
+                fit.add(d, p[a].max(0.0), vol_a * w);
                 let coef = s.params.drag_coefficient(materials[mat[a] as usize].rho0);
                 force += pair_drag_force(coef, vel[a], vel[i], vol_i, vol_a, w);
             });
             let mut acc = pair_drag_accelerations(force, mass[i], s.params.porosity, 1.0).0;
             if fit.count() >= min_samples
                 && wet >= FIT_MIN_WET_FRACTION
-                && let Some((_, grad)) = fit.solve::<V>()
+                && let Some(map) = fit.gradient_map::<V>()
             {
-                acc -= grad / s.grain_density;
+                acc -= fit.gradient::<V>(&map) / s.grain_density;
+                *fit_out = Some(map);
             }
             acc -= g_imp / s.grain_density;
             out.acc += acc;
-        } else if is_water(i) {
-            let mut acc = V::ZERO;
-            grid.for_each_candidate(i, |j| {
-                let Some(s) = soil_of(j) else { return };
-                let d = grid.min_image(pos[j] - xi);
-                let r2 = d.length_squared();
-                if r2 >= s2 {
-                    return;
-                }
-                let w = kernel.w(r2.sqrt());
-                let coef = s.params.drag_coefficient(materials[mat[i] as usize].rho0);
-                // the same F_ij as the soil particle computes, bit for bit
-                let f = pair_drag_force(coef, vel[i], vel[j], mass[j] / rho[j], vol_i, w);
-                acc += pair_drag_accelerations(f, 1.0, s.params.porosity, mass[i]).1;
-            });
-            out.acc += acc - g_imp / materials[mat[i] as usize].rho0;
+        },
+    );
+    // pass 2: water particles
+    let fits = &*fits;
+    rates.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
+        if !is_water(i) {
+            return;
         }
+        let xi = pos[i];
+        let vol_i = mass[i] / rho[i];
+        let mut acc = V::ZERO;
+        let mut drho = 0.0;
+        grid.for_each_candidate(i, |j| {
+            let Some(s) = soil_of(j) else { return };
+            let d = grid.min_image(pos[j] - xi);
+            let r2 = d.length_squared();
+            if r2 >= s2 {
+                return;
+            }
+            let w = kernel.w(r2.sqrt());
+            let coef = s.params.drag_coefficient(materials[mat[i] as usize].rho0);
+            // the same F_ij as the soil particle computes, bit for bit
+            let f = pair_drag_force(coef, vel[i], vel[j], mass[j] / rho[j], vol_i, w);
+            acc += pair_drag_accelerations(f, 1.0, s.params.porosity, mass[i]).1;
+            if let Some(map) = &fits[j]
+                && p[i] > 0.0
+            {
+                // the soil's sample of this water particle: offset x_i − x_j, weight V_i W_ij
+                let c = map.coefficient(-d, vol_i * w);
+                drho += pore_reaction_density_rate(rho[i], mass[i], mass[j], s.grain_density, c, vel[j]);
+            }
+        });
+        out.acc += acc - g_imp / materials[mat[i] as usize].rho0;
+        out.drho += drho;
     });
 }

@@ -4,7 +4,8 @@
 //!
 //! - [`coupling::seepage_coupling`] in `Forces/Extra`: the drag between every soil particle
 //!   with a porosity and permeability and the water particles around it (equal and opposite
-//!   pair by pair), the pore-pressure gradient on the soil (−∇p_w/ρ_s, one-way), and an
+//!   pair by pair), the pore-pressure gradient on the soil (−∇p_w/ρ_s, no momentum reaction;
+//!   its work paid for by the pore water's compression, a density rate), and an
 //!   imposed mean pore-pressure gradient for periodic seepage cells;
 //! - [`hold::hold_in_place`] in `Integrate/Update`, after the leap-frog: particles of held
 //!   bodies (a fixed soil skeleton) keep their initial position and zero velocity;
