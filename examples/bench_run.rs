@@ -268,11 +268,8 @@ fn throughput(args: &Args) {
             let cols: Vec<String> = secs
                 .iter()
                 .map(|&t| {
-                    if t > 1e-6 * steps as f64 {
-                        format!("{:>11.2}", ps / t / 1e6)
-                    } else {
-                        format!("{:>11}", "-")
-                    }
+                    // an empty stage costs only its two markers: well under 0.1 % of the step
+                    if t > 1e-3 * wall { format!("{:>11.2}", ps / t / 1e6) } else { format!("{:>11}", "-") }
                 })
                 .collect();
             println!(
@@ -284,7 +281,7 @@ fn throughput(args: &Args) {
         }
     }
     println!(
-        "('-': under 1 µs a step, the stage has no system in this scene; 'whole step' is particle-steps/s over the wall time)"
+        "('-': under 0.1 % of the wall time, the stage has no system in this scene; 'whole step' is particle-steps/s over the wall time)"
     );
 }
 

@@ -318,14 +318,13 @@ fn bad_inflows_and_outlets_are_named_with_their_path() {
 /// Case 7 with real boundaries (`permeameter_head.ron`): the mean Darcy discharge
 /// q = n (v̄_w − v̄_s) through the held slab over `window` before `end`, the two reservoir
 /// levels (highest water particle + dx/2, 2 cm from the slab) and the removed flux.
-fn permeameter(k: f64, end: f64, window: f64) -> (f64, f64, f64, Inflows<DVec2>) {
+fn permeameter(k: f64, end: f64, window: f64) -> Permeameter {
     let mut sim = common::build(
         "permeameter_head.ron",
         &[&format!("materials.sand.permeability={k}"), &format!("time.end={end}")],
     );
-    let (n, dx) = (0.4, 0.005);
+    let (n, dx, gamma_w) = (0.4, 0.005, 1000.0 * 9.81);
     let water = sim.world.resource::<terrasph::engine::MaterialRegistry>().find("water").unwrap();
-    let (mut q_sum, mut samples) = (0.0, 0);
     let level = |ps: &[terrasph::engine::simulation::ParticleState<DVec2>], x: f64| {
         ps.iter()
             .filter(|p| p.material == water && (p.x.x - x).abs() < 0.5 * dx)
@@ -333,7 +332,18 @@ fn permeameter(k: f64, end: f64, window: f64) -> (f64, f64, f64, Inflows<DVec2>)
             .fold(f64::NEG_INFINITY, f64::max)
             + 0.5 * dx
     };
-    let (mut h1, mut h2) = (0.0, 0.0);
+    // a piezometer tap inside the slab: mean head p/γ_w + y of the water within dx of x,
+    // between 1 and 4 cm high (away from the floor and the lid)
+    let tap = |ps: &[terrasph::engine::simulation::ParticleState<DVec2>], x: f64| {
+        let near: Vec<f64> = ps
+            .iter()
+            .filter(|p| p.material == water && (p.x.x - x).abs() < dx && p.x.y > 0.01 && p.x.y < 0.04)
+            .map(|p| p.p / gamma_w + p.x.y)
+            .collect();
+        near.iter().sum::<f64>() / near.len() as f64
+    };
+    let mut r = Permeameter::default();
+    let mut samples = 0;
     while sim.finished().is_none() {
         sim.step().unwrap();
         if sim.clock().time > end - window && sim.clock().step.is_multiple_of(10) {
@@ -345,14 +355,35 @@ fn permeameter(k: f64, end: f64, window: f64) -> (f64, f64, f64, Inflows<DVec2>)
                 })
                 .map(|p| p.v.x)
                 .collect();
-            q_sum += n * inside.iter().sum::<f64>() / inside.len() as f64; // v̄_s = 0 (held)
+            r.q += n * inside.iter().sum::<f64>() / inside.len() as f64; // v̄_s = 0 (held)
             samples += 1;
-            h1 += level(&ps, 0.0525);
-            h2 += level(&ps, 0.1475);
+            r.h1 += level(&ps, 0.0525);
+            r.h2 += level(&ps, 0.1475);
+            r.tap1 += tap(&ps, TAPS.0);
+            r.tap2 += tap(&ps, TAPS.1);
         }
     }
     let s = samples as f64;
-    (q_sum / s, h1 / s, h2 / s, sim.world.resource::<Inflows<DVec2>>().clone())
+    for v in [&mut r.q, &mut r.h1, &mut r.h2, &mut r.tap1, &mut r.tap2] {
+        *v /= s;
+    }
+    r.flows = Some(sim.world.resource::<Inflows<DVec2>>().clone());
+    r
+}
+
+/// x of the two piezometer taps in the slab (0.075–0.125 m) \[m\].
+const TAPS: (f64, f64) = (0.085, 0.115);
+
+/// Time-averaged measures of a permeameter run: discharge q \[m/s\], reservoir levels and the
+/// heads at the taps \[m\], and the inflow/outlet counters.
+#[derive(Default)]
+struct Permeameter {
+    q: f64,
+    h1: f64,
+    h2: f64,
+    tap1: f64,
+    tap2: f64,
+    flows: Option<Inflows<DVec2>>,
 }
 
 /// Long (43 s on the loaded 2-core machine) and a known miss at k = 10⁻²: run with
@@ -364,20 +395,31 @@ fn permeameter(k: f64, end: f64, window: f64) -> (f64, f64, f64, Inflows<DVec2>)
 #[test]
 #[ignore]
 fn constant_head_permeameter_gives_darcy_discharge() {
-    // VALIDATION case 7: q = k i within 10 %, i = (h1 − h2)/L from the held levels, for two
-    // permeabilities a decade apart.
+    // VALIDATION case 7: q = k i within 10 %, for two permeabilities a decade apart. The
+    // gradient is read as in a laboratory permeameter, from two piezometer taps inside the
+    // sample (heads p/γ_w + y at x = 0.085 and 0.115 m), so that the losses where the flow
+    // enters and leaves the slab and the reservoirs' surface waves (a level is read to about
+    // dx/2 of a 5 dx difference) do not enter it; the gradient from the reservoir levels is
+    // printed beside it.
     let length = 0.05;
     for (k, end) in [(1e-3, 0.4), (1e-2, 0.25)] {
-        let (q, h1, h2, f) = permeameter(k, end, 0.1);
-        let i = (h1 - h2) / length;
-        let nominal = k * (0.10 - 0.075) / length;
+        let r = permeameter(k, end, 0.1);
+        let i_levels = (r.h1 - r.h2) / length;
+        let i = (r.tap1 - r.tap2) / (TAPS.1 - TAPS.0);
         println!(
-            "k = {k}: q = {q:.4e} m/s, levels h1 = {h1:.5} m, h2 = {h2:.5} m, i = {i:.4}, k i = {:.4e} (nominal {nominal:.4e}), ratio {:.4}; reservoir added {}, overflow removed {}",
+            "k = {k}: q = {:.4e} m/s; taps: heads {:.5} and {:.5} m, i = {i:.4}, k i = {:.4e}, q/(k i) = {:.4}; \
+             levels: h1 = {:.5} m, h2 = {:.5} m, i = {i_levels:.4}, q/(k i) = {:.4}; reservoir added {}, overflow removed {}",
+            r.q,
+            r.tap1,
+            r.tap2,
             k * i,
-            q / (k * i),
-            f.reservoirs[0].emitted.particles,
-            f.outlets[0].removed.particles
+            r.q / (k * i),
+            r.h1,
+            r.h2,
+            r.q / (k * i_levels),
+            r.flows.as_ref().map_or(0, |f| f.reservoirs[0].emitted.particles),
+            r.flows.as_ref().map_or(0, |f| f.outlets[0].removed.particles)
         );
-        assert!((q / (k * i) - 1.0).abs() < 0.10, "k = {k}: q = {q} vs k i = {}", k * i);
+        assert!((r.q / (k * i) - 1.0).abs() < 0.10, "k = {k}: q = {} vs k i = {}", r.q, k * i);
     }
 }

@@ -3,7 +3,8 @@
 # each scenario is run to the time given below (0: its start) with only CSV frames, then
 # `terrasph render` draws its last frame. Run from the repository root:
 #   sh docs/img/make.sh            (uses target/release/terrasph; builds it if missing)
-# Pictures: 400 px wide; the dam breaks by pressure, the rest by phase.
+# Pictures: 400 px wide; the dam breaks by pressure, the rest by phase; the jets after 50 ms
+# at 25 m/s (about a minute each).
 set -e
 BIN=${TERRASPH:-target/release/terrasph}
 [ -x "$BIN" ] || cargo build --release --locked -p terrasph-cli
@@ -28,4 +29,7 @@ shot vertical_cut 0 phase
 shot saturated_column 0 phase
 shot permeameter 0 phase
 shot upward_seepage 0 phase
+shot permeameter_head 0 phase
+shot jet_dry 0.05 phase
+shot jet_saturated 0.05 phase
 rm -rf "$TMP"

@@ -237,7 +237,9 @@ pub fn track_energy<V: Vector>(
         [0.5 * m.0 * v.0.length_squared(), stored_energy(model, m.0, rho.0, p.0, &s.0), m.0 * g.dot(vh.0)]
     };
     let add = |a: [f64; 3], b: [f64; 3]| [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
-    const CHUNK: usize = 4096;
+    // fixed chunks (the sum's bits do not depend on the thread count); 1024 so that a 10k
+    // scene splits into enough chunks for two threads to share evenly
+    const CHUNK: usize = 1024;
     let mut parts: Vec<[f64; 3]> = Vec::new();
     if inflows.is_some() {
         // Each particle's terms at its place in the cache's (cell, id) order; a particle not
