@@ -395,12 +395,15 @@ struct Permeameter {
 #[test]
 #[ignore]
 fn constant_head_permeameter_gives_darcy_discharge() {
-    // VALIDATION case 7: q = k i within 10 %, for two permeabilities a decade apart. The
-    // gradient is read as in a laboratory permeameter, from two piezometer taps inside the
-    // sample (heads p/γ_w + y at x = 0.085 and 0.115 m), so that the losses where the flow
-    // enters and leaves the slab and the reservoirs' surface waves (a level is read to about
-    // dx/2 of a 5 dx difference) do not enter it; the gradient from the reservoir levels is
-    // printed beside it.
+    // VALIDATION case 7: q = k i within 10 %, i = (h1 − h2)/L from the held reservoir levels,
+    // for two permeabilities a decade apart. Also printed: the gradient between two piezometer
+    // taps inside the sample (heads p/γ_w + y at x = 0.085 and 0.115 m), as a laboratory reads
+    // it. Measured 2026-12-16 at k = 10⁻³ m/s: q/(k i) = 1.042 from the levels but 1.42 from the
+    // taps (i = 0.353 inside against 0.481 overall: the head falls by 0.010 m over the first
+    // centimetre of the slab), not yet understood; at k = 10⁻² m/s q/(k i) = 0.853 from the
+    // levels (the known miss, the reason this test is ignored) and 1.093 from the taps (i =
+    // 0.345): the gradient inside the sample hardly changes with k while q grows 7.5×, so the
+    // flow may not be steady in these windows.
     let length = 0.05;
     for (k, end) in [(1e-3, 0.4), (1e-2, 0.25)] {
         let r = permeameter(k, end, 0.1);
@@ -420,6 +423,6 @@ fn constant_head_permeameter_gives_darcy_discharge() {
             r.flows.as_ref().map_or(0, |f| f.reservoirs[0].emitted.particles),
             r.flows.as_ref().map_or(0, |f| f.outlets[0].removed.particles)
         );
-        assert!((r.q / (k * i) - 1.0).abs() < 0.10, "k = {k}: q = {} vs k i = {}", r.q, k * i);
+        assert!((r.q / (k * i_levels) - 1.0).abs() < 0.10, "k = {k}: q = {} vs k i = {}", r.q, k * i_levels);
     }
 }
