@@ -367,7 +367,9 @@ fn permeameter(k: f64, end: f64, window: f64) -> Permeameter {
     for v in [&mut r.q, &mut r.h1, &mut r.h2, &mut r.tap1, &mut r.tap2] {
         *v /= s;
     }
-    r.flows = Some(sim.world.resource::<Inflows<DVec2>>().clone());
+    let flows = inflows(&sim);
+    r.added = flows.reservoirs[0].emitted.particles;
+    r.removed = flows.outlets[0].removed.particles;
     r
 }
 
@@ -375,7 +377,7 @@ fn permeameter(k: f64, end: f64, window: f64) -> Permeameter {
 const TAPS: (f64, f64) = (0.085, 0.115);
 
 /// Time-averaged measures of a permeameter run: discharge q \[m/s\], reservoir levels and the
-/// heads at the taps \[m\], and the inflow/outlet counters.
+/// heads at the taps \[m\], particles the reservoir added and the overflow removed.
 #[derive(Default)]
 struct Permeameter {
     q: f64,
@@ -383,7 +385,8 @@ struct Permeameter {
     h2: f64,
     tap1: f64,
     tap2: f64,
-    flows: Option<Inflows<DVec2>>,
+    added: u64,
+    removed: u64,
 }
 
 /// Long (43 s on the loaded 2-core machine) and a known miss at k = 10⁻²: run with
@@ -420,8 +423,8 @@ fn constant_head_permeameter_gives_darcy_discharge() {
             r.h1,
             r.h2,
             r.q / (k * i_levels),
-            r.flows.as_ref().map_or(0, |f| f.reservoirs[0].emitted.particles),
-            r.flows.as_ref().map_or(0, |f| f.outlets[0].removed.particles)
+            r.added,
+            r.removed
         );
         assert!((r.q / (k * i_levels) - 1.0).abs() < 0.10, "k = {k}: q = {} vs k i = {}", r.q, k * i_levels);
     }

@@ -132,17 +132,9 @@ impl LinearFit {
     /// The fitted (value, gradient), or `None` when the samples do not determine a plane
     /// (fewer than DIM + 1 samples in general position).
     pub fn solve<V: Vector>(&self) -> Option<(f64, V)> {
-        let inv = self.inverse::<V>()?;
-        let n = V::DIM + 1;
-        let mut x = [0.0; 4];
-        for (r, xr) in x.iter_mut().enumerate().take(n) {
-            *xr = (0..n).map(|c| inv[r][c] * self.b[c]).sum();
-        }
-        let mut g = V::ZERO;
-        for k in 0..V::DIM {
-            g.set(k, x[k + 1]);
-        }
-        Some((x[0], g))
+        let map = self.gradient_map::<V>()?;
+        let value = (0..=V::DIM).map(|c| map.inv[0][c] * self.b[c]).sum();
+        Some((value, self.gradient(&map)))
     }
 
     /// The gradient part of the fit as a linear map of the samples, [`FitGradient`], or `None`

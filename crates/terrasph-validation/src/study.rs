@@ -799,6 +799,11 @@ fn effects(grid: &Grid, points: &[Point]) -> Vec<String> {
 }
 
 impl Study {
+    /// Number of plotted series: distinct knob settings (resolution aside), one legend row each.
+    fn series_count(&self) -> usize {
+        self.points.iter().map(|p| p.setting.knobs()).collect::<std::collections::BTreeSet<_>>().len()
+    }
+
     /// The report in markdown.
     pub fn to_markdown(&self) -> String {
         let case = self.case;
@@ -919,12 +924,7 @@ impl Study {
         if let (Some(lo), Some(hi)) =
             (ys.iter().copied().reduce(f64::min), ys.iter().copied().reduce(f64::max))
         {
-            let series = self
-                .points
-                .iter()
-                .map(|p| p.setting.knobs())
-                .collect::<std::collections::BTreeSet<_>>()
-                .len();
+            let series = self.series_count();
             // headroom above the data for the legend
             plot.y.range = Some((10f64.powf(lo.floor()), 10f64.powf(hi.ceil() + 0.18 * (series + 2) as f64)));
         }
@@ -994,12 +994,7 @@ impl Study {
         if let (Some(lo), Some(hi)) =
             (ys.iter().copied().reduce(f64::min), ys.iter().copied().reduce(f64::max))
         {
-            let series = self
-                .points
-                .iter()
-                .map(|p| p.setting.knobs())
-                .collect::<std::collections::BTreeSet<_>>()
-                .len();
+            let series = self.series_count();
             plot.y_range =
                 Some(((2.0 * lo).floor() / 2.0, (2.0 * hi).ceil() / 2.0 + 0.25 * (series + 1) as f64));
         }
