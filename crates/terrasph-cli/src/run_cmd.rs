@@ -198,6 +198,17 @@ fn print_summary(s: &Summary, dir: &Path) {
         let secs: Vec<String> = s.stage_seconds.iter().map(|(name, t)| format!("{name}={t:.3}s")).collect();
         tracing::info!("stage seconds: {}", secs.join(" "));
     }
+    if let Some(pc) = s.pore_coupling {
+        let acted = if pc.limited_steps > 0 {
+            format!(
+                "scaled down {} particle-steps in {} steps (smallest factor {:.3})",
+                pc.limited_particle_steps, pc.limited_steps, pc.smallest_factor
+            )
+        } else {
+            "never acted".to_string()
+        };
+        line("pore spring", format!("largest omega dt {:.3}; limiter {acted}", pc.largest_omega_dt));
+    }
     line("output", format!("{} ({} frames)", dir.display(), s.frames));
     let _ = write!(std::io::stderr(), "{text}");
 }

@@ -220,6 +220,70 @@ impl FitGradient {
         }
         c
     }
+
+    /// The same map with every coefficient multiplied by `alpha` (the stability limiter of
+    /// [`pore_coupling_limiter`] scales the pore-pressure term and its reaction alike).
+    pub fn scaled(&self, alpha: f64) -> FitGradient {
+        let mut inv = self.inv;
+        for row in inv.iter_mut().skip(1) {
+            for x in row.iter_mut() {
+                *x *= alpha;
+            }
+        }
+        FitGradient { inv }
+    }
+}
+
+/// One water sample's share of the pore coupling's stiffness at soil particle i,
+/// ρ_a² c_a² |c_ia|² / m_a \[kg/(m⁵ s²), or kg/(m⁴ s²) in 2D\], with ρ_a the water's density
+/// \[kg/m³\], c_a its sound speed \[m/s\], c_ia its fit coefficient \[1/m\] and m_a its mass
+/// (docs/physics.md, Fix (stability of the pore-pressure term)). Summed over the fit's water
+/// samples and multiplied by m_i/ρ_s² it is ω_i² of [`pore_coupling_frequency`].
+#[inline]
+pub fn pore_coupling_stiffness<V: Vector>(rho_water: f64, c_water: f64, m_water: f64, c: V) -> f64 {
+    rho_water * rho_water * c_water * c_water * c.length_squared() / m_water
+}
+
+/// Largest ω Δt the pore-pressure spring is allowed (see [`pore_coupling_limiter`]) \[-\].
+///
+/// The leap-frog of `terrasph_engine` integrates the pair's two first-order unknowns, the
+/// soil velocity and the water density, both as half-step quantities with a predicted value
+/// for the next evaluation. For the undamped pair that update is weakly unstable at every step:
+/// its amplification per step is 1 + 2.6·10⁻² (ωΔt)⁴ to leading order (eigenvalues of the
+/// update of x′ = ω y, y′ = −ω x: 1 + 2.6·10⁻⁵ at ωΔt = 0.1, 1 + 2.7·10⁻² at 0.5, 1 + 0.52 at 1).
+/// What holds it is the drag, which damps the soil's motion relative to the water at the rate
+/// λ of [`SeepageParams::drag_rate`]: about λΔt/2 per step against the growth. At 0.5 the
+/// growth is 1.7·10⁻³ per step, which the drag of the paper's sand (k = 5·10⁻⁴ m/s, λ ≈ 10⁴ s⁻¹,
+/// λΔt ≈ 0.016 in the 100 m/s jet) outweighs five times.
+pub const PORE_COUPLING_MAX_OMEGA_DT: f64 = 0.5;
+
+/// Angular frequency ω_i \[1/s\] of the pore-pressure spring at a soil particle.
+///
+/// The term and its reaction form a spring between the soil particle and the water of its
+/// fit: a soil displacement δ compresses water a by δρ_a = ρ_a² m_i/(m_a ρ_s) c_ia·δ, whose
+/// pressure pushes back with Σ_a c_ia c_a² δρ_a/ρ_s, so
+/// ω_i² = (m_i/ρ_s²) Σ_a ρ_a² c_a² |c_ia|²/m_a (`stiffness_sum` is the sum, of
+/// [`pore_coupling_stiffness`]; `m_soil` \[kg, or kg/m\], `rho_grain` ρ_s \[kg/m³\]). The sum over
+/// |c_ia|² rather than over (c_ia·e)² along one direction e makes it an upper bound of the
+/// frequencies of the particle's own pair (by at most a factor √DIM).
+#[inline]
+pub fn pore_coupling_frequency(stiffness_sum: f64, m_soil: f64, rho_grain: f64) -> f64 {
+    (m_soil * stiffness_sum).sqrt() / rho_grain
+}
+
+/// Factor α ∈ (0, 1] on the pore-pressure term at a soil particle and on its reaction
+/// (docs/physics.md, Fix (stability of the pore-pressure term), beyond the paper):
+/// α = min(1, [`PORE_COUPLING_MAX_OMEGA_DT`]/(ω_i Δt)) with ω_i of
+/// [`pore_coupling_frequency`] and Δt = `dt` the largest step the time-step criteria can allow
+/// next to this water (C h/c_max, Eq. 48) \[s\]. A well-conditioned fit inside saturated soil
+/// has ω_i Δt well below the cap and α = 1; a fit with few or one-sided water samples (a dry
+/// surface under a fast jet) can have coefficients so large that the pair would blow up
+/// within a few steps. Scaling the force and the reaction alike, α keeps the pair's energy
+/// balance exact.
+#[inline]
+pub fn pore_coupling_limiter(omega: f64, dt: f64) -> f64 {
+    let x = omega * dt;
+    if x > PORE_COUPLING_MAX_OMEGA_DT { PORE_COUPLING_MAX_OMEGA_DT / x } else { 1.0 }
 }
 
 /// Reaction of the pore-pressure term on the water, as a density rate of water particle a
@@ -363,5 +427,148 @@ mod tests {
         // a soil moving towards a water particle compresses it
         let c = map.coefficient(DVec2::new(0.0, 0.003), 1.0);
         assert!(pore_reaction_density_rate(1000.0, 0.025, m_i, rho_s, c, DVec2::new(0.0, 1.0)) > 0.0);
+    }
+
+    /// The pair of a soil particle and the water of its fit, linearised (p_a = c_a² (ρ_a − ρ₀)):
+    /// a_i = −Σ_a c_ia p_a/ρ_s and dρ_a/dt from [`pore_reaction_density_rate`]; returns the
+    /// soil's velocity history under a fine fourth-order Runge–Kutta.
+    fn pair_velocity_history(
+        samples: &[(DVec2, f64, f64, f64, f64)],
+        map: &FitGradient,
+        (m_i, rho_s, v0): (f64, f64, DVec2),
+        dt: f64,
+        steps: usize,
+    ) -> Vec<DVec2> {
+        let rate = |v: DVec2, drho: &[f64]| -> (DVec2, Vec<f64>) {
+            let grad: DVec2 = samples
+                .iter()
+                .zip(drho)
+                .map(|(&(d, _, w, _, c), &r)| map.coefficient(d, w) * (c * c * r))
+                .sum();
+            let rho_rate = samples
+                .iter()
+                .map(|&(d, rho, w, m, _)| {
+                    pore_reaction_density_rate(rho, m, m_i, rho_s, map.coefficient(d, w), v)
+                })
+                .collect();
+            (-grad / rho_s, rho_rate)
+        };
+        let (mut v, mut r) = (v0, vec![0.0; samples.len()]);
+        let mut out = vec![v];
+        let axpy =
+            |r: &[f64], k: &[f64], s: f64| -> Vec<f64> { r.iter().zip(k).map(|(a, b)| a + s * b).collect() };
+        for _ in 0..steps {
+            let (a1, k1) = rate(v, &r);
+            let (a2, k2) = rate(v + a1 * (dt / 2.0), &axpy(&r, &k1, dt / 2.0));
+            let (a3, k3) = rate(v + a2 * (dt / 2.0), &axpy(&r, &k2, dt / 2.0));
+            let (a4, k4) = rate(v + a3 * dt, &axpy(&r, &k3, dt));
+            v += (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (dt / 6.0);
+            for (j, rj) in r.iter_mut().enumerate() {
+                *rj += (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]) * (dt / 6.0);
+            }
+            out.push(v);
+        }
+        out
+    }
+
+    #[test]
+    fn the_pore_spring_frequency_bounds_the_pairs_own_frequencies() {
+        // one-sided water samples (a surface): (offset, ρ_a, weight V_a W, m_a, c_a)
+        let (m_i, rho_s) = (0.05, 2650.0);
+        let mut fit = LinearFit::default();
+        let mut samples = Vec::new();
+        for k in 0..11 {
+            let t = k as f64;
+            let d = DVec2::new(0.005 * (t * 1.3).sin(), 0.0005 + 0.004 * (t * 0.7).cos().abs());
+            let s = (d, 1000.0 + 3.0 * t, 2.0e-5 * (1.0 + 0.2 * t), 0.025, 300.0 + 10.0 * t);
+            fit.add(d, 0.0, s.2);
+            samples.push(s);
+        }
+        let map = fit.gradient_map::<DVec2>().unwrap();
+        let sum: f64 = samples
+            .iter()
+            .map(|&(d, rho, w, m, c)| pore_coupling_stiffness(rho, c, m, map.coefficient(d, w)))
+            .sum();
+        let omega = pore_coupling_frequency(sum, m_i, rho_s);
+        // the pair's stiffness matrix K = (m_i/ρ_s²) Σ ρ²c²/m c cᵀ: its modes are the eigenvectors
+        let k = samples.iter().fold([0.0; 3], |k, &(d, rho, w, m, c)| {
+            let ca = map.coefficient(d, w);
+            let f = m_i / (rho_s * rho_s) * rho * rho * c * c / m;
+            [k[0] + f * ca.x * ca.x, k[1] + f * ca.x * ca.y, k[2] + f * ca.y * ca.y]
+        });
+        let (tr, det) = (k[0] + k[2], k[0] * k[2] - k[1] * k[1]);
+        let lmax = tr / 2.0 + (tr * tr / 4.0 - det).sqrt();
+        assert!((omega * omega - tr).abs() <= 1e-9 * tr, "{omega} {tr}");
+        let e = DVec2::new(k[1], lmax - k[0]).normalize();
+        // a soil velocity along the stiffest mode oscillates at sqrt(λ_max): count its half periods
+        let dt = 0.002 / lmax.sqrt();
+        let steps = (6.0 * std::f64::consts::TAU / lmax.sqrt() / dt) as usize;
+        let v = pair_velocity_history(&samples, &map, (m_i, rho_s, e), dt, steps);
+        let crossings: Vec<usize> =
+            (1..v.len()).filter(|&n| v[n - 1].dot(e) > 0.0 && v[n].dot(e) <= 0.0).collect();
+        assert_eq!(crossings.len(), 6, "{crossings:?}");
+        let period = (crossings[5] - crossings[0]) as f64 * dt / 5.0;
+        let measured = std::f64::consts::TAU / period;
+        assert!(
+            (measured / lmax.sqrt() - 1.0).abs() < 1e-3,
+            "measured {measured}, sqrt(lmax) {}",
+            lmax.sqrt()
+        );
+        // the bound: at most sqrt(DIM) above the fastest mode
+        assert!(omega >= measured && omega <= 2f64.sqrt() * measured * 1.001, "{omega} {measured}");
+        // and the energy of the linear pair is conserved: its amplitude after six periods
+        let amp = v.iter().rev().take(steps / 6).map(|v| v.dot(e).abs()).fold(0.0, f64::max);
+        assert!((amp - 1.0).abs() < 1e-3, "{amp}");
+    }
+
+    #[test]
+    fn the_limiter_caps_omega_dt_and_leaves_well_conditioned_fits_alone() {
+        assert_eq!(pore_coupling_limiter(1.0e4, 1.0e-5), 1.0);
+        assert_eq!(pore_coupling_limiter(PORE_COUPLING_MAX_OMEGA_DT, 1.0), 1.0);
+        for x in [0.6, 1.0, 3.0, 100.0] {
+            let alpha = pore_coupling_limiter(x, 1.0);
+            // the scaled spring (ω ∝ α, since ω² is quadratic in the coefficients) sits on the cap
+            assert!((alpha * x - PORE_COUPLING_MAX_OMEGA_DT).abs() < 1e-12, "{x} {alpha}");
+        }
+        // scaling the map scales each coefficient, hence the gradient and the reaction alike
+        let mut fit = LinearFit::default();
+        for (d, p) in
+            [(DVec2::new(0.01, 0.0), 1.0), (DVec2::new(0.0, 0.01), 2.0), (DVec2::new(-0.01, 0.003), 0.5)]
+        {
+            fit.add(d, p, 1.0);
+        }
+        let map = fit.gradient_map::<DVec2>().unwrap();
+        let half = map.scaled(0.5);
+        let d = DVec2::new(0.002, -0.004);
+        assert!((half.coefficient(d, 0.7) - map.coefficient(d, 0.7) * 0.5).length() < 1e-12);
+        assert!((fit.gradient::<DVec2>(&half) - fit.gradient::<DVec2>(&map) * 0.5).length() < 1e-9);
+    }
+
+    /// The engine's leap-frog (half-step values kicked by the rate, a predicted value for the
+    /// next evaluation) applied to the undamped pair x′ = ω y, y′ = −ω x: the growth per step
+    /// that [`PORE_COUPLING_MAX_OMEGA_DT`]'s doc states.
+    #[test]
+    fn the_predictor_leap_frog_grows_on_an_undamped_pair_as_documented() {
+        // growth of the oscillation's envelope (its largest |x| over a period) from mid-run to the end
+        let growth = |wdt: f64, steps: usize| {
+            let (mut xh, mut yh, mut x, mut y) = (1.0_f64, 0.0_f64, 1.0_f64, 0.0_f64);
+            let mut hist = Vec::with_capacity(steps);
+            for _ in 0..steps {
+                let (a, b) = (-wdt * y, wdt * x);
+                xh += a;
+                yh += b;
+                x = xh + 0.5 * a;
+                y = yh + 0.5 * b;
+                hist.push(xh.abs());
+            }
+            let period = (std::f64::consts::TAU / wdt).ceil() as usize + 1;
+            let envelope = |end: usize| hist[end - period..end].iter().copied().fold(0.0, f64::max);
+            let mid = steps / 2;
+            (envelope(steps) / envelope(mid)).powf(1.0 / (steps - mid) as f64) - 1.0
+        };
+        for (wdt, stated, steps) in [(0.1, 2.6e-5, 20_000), (0.5, 2.7e-2, 800), (1.0, 0.52, 100)] {
+            let g = growth(wdt, steps);
+            assert!((g / stated - 1.0).abs() < 0.05, "ω Δt = {wdt}: {g} per step, stated {stated}");
+        }
     }
 }

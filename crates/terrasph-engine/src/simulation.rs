@@ -210,7 +210,8 @@ impl<V: Vector> Scene<V> {
                         }
                     };
                     max_typical = max_typical.max(typical.unwrap_or(0.0));
-                    let tait = Tait::from_sound_speed(w.density, c0, w.tait_gamma);
+                    let tait = Tait::from_sound_speed(w.density, c0, w.tait_gamma)
+                        .with_cavitation(w.cavitation_pressure.unwrap_or(f64::NEG_INFINITY));
                     registry.add(MaterialInfo {
                         name: name.clone(),
                         phase: "water".into(),
@@ -668,6 +669,10 @@ pub struct Summary {
     /// (`inflow_outflow.csv` has their time series); absent without inflows and outlets.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub flows: Vec<crate::inflow::FlowReport>,
+    /// How often the seepage plugin's stability limiter scaled the pore-pressure term down
+    /// (docs/physics.md, Fix (stability of the pore-pressure term)); absent without seepage.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pore_coupling: Option<crate::seepage::PoreCouplingStats>,
 }
 
 impl<V: Vector> Simulation<V> {
@@ -840,6 +845,7 @@ impl<V: Vector> Simulation<V> {
                 .get_resource::<crate::inflow::Inflows<V>>()
                 .map(crate::inflow::series::flow_reports)
                 .unwrap_or_default(),
+            pore_coupling: self.world.get_resource::<crate::seepage::PoreCouplingStats>().copied(),
             units: if V::DIM == 2 {
                 "SI; 2D plane strain: mass, force and energy are per metre of thickness"
             } else {

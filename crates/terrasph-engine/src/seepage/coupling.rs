@@ -6,7 +6,8 @@ use crate::config::SimConfig;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use terrasph_core::seepage::{
-    FitGradient, LinearFit, pair_drag_accelerations, pair_drag_force, pore_reaction_density_rate,
+    FitGradient, LinearFit, pair_drag_accelerations, pair_drag_force, pore_coupling_frequency,
+    pore_coupling_limiter, pore_coupling_stiffness, pore_reaction_density_rate,
 };
 use terrasph_core::{CubicSpline, Kernel, KernelKind, Vector, WendlandC2};
 
@@ -32,19 +33,104 @@ pub const FIT_MIN_WET_FRACTION: f64 = 0.5;
 /// water; no energy is created); and both phases get the imposed mean gradient, −∇p̄/ρ_w and
 /// −∇p̄/ρ_s. Reads the cache's positions, velocities, masses, densities, pressures and
 /// materials; adds to its `rates.acc` and, for water next to seepage soil, `rates.drho`.
+/// Where the pore-pressure spring would outrun the time step, both the term and its reaction
+/// are scaled down ([`terrasph_core::seepage::pore_coupling_limiter`]), counted in
+/// [`PoreCouplingStats`].
 pub fn seepage_coupling<V: Vector>(
     mut cache: ResMut<ParticleCache<V>>,
     seepage: Res<SeepageMaterials<V>>,
     config: Res<SimConfig<V>>,
+    mut stats: ResMut<PoreCouplingStats>,
     mut fits: Local<Vec<Option<FitGradient>>>,
 ) {
     let fits = &mut *fits;
-    match config.kernel {
+    let step = PoreStep { cfl_h: config.cfl * config.h, dt_fixed: config.dt_fixed };
+    let limited = match config.kernel {
         KernelKind::CubicSpline => {
-            coupling_pass(&mut cache, &seepage, CubicSpline::new(config.h, V::DIM), fits)
+            coupling_pass(&mut cache, &seepage, CubicSpline::new(config.h, V::DIM), step, fits)
         }
         KernelKind::WendlandC2 => {
-            coupling_pass(&mut cache, &seepage, WendlandC2::new(config.h, V::DIM), fits)
+            coupling_pass(&mut cache, &seepage, WendlandC2::new(config.h, V::DIM), step, fits)
+        }
+    };
+    stats.record(limited);
+}
+
+/// The largest step the time-step criteria allow next to water of sound speed c: C h/c
+/// (Eq. 48 without the viscosity terms, which only shorten it), or the scene's fixed step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoreStep {
+    /// CFL factor × smoothing length \[m\].
+    pub cfl_h: f64,
+    /// `time.dt_fixed` \[s\], when set.
+    pub dt_fixed: Option<f64>,
+}
+
+impl PoreStep {
+    /// Δt \[s\] next to water whose largest sound speed is `c_max` \[m/s\].
+    pub fn dt(&self, c_max: f64) -> f64 {
+        self.dt_fixed.unwrap_or(self.cfl_h / c_max)
+    }
+}
+
+/// How often the pore-pressure limiter acted in one step: soil particles whose term was
+/// scaled down, the smallest factor (1 when none) and the largest ω Δt before limiting.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimitedFits {
+    /// Soil particles with a factor below 1.
+    pub particles: u64,
+    /// Smallest factor α.
+    pub smallest: f64,
+    /// Largest ω_i Δt over the soil particles with a fit, before the limiter \[-\].
+    pub largest_omega_dt: f64,
+}
+
+impl LimitedFits {
+    /// No particle limited.
+    pub const NONE: LimitedFits = LimitedFits { particles: 0, smallest: 1.0, largest_omega_dt: 0.0 };
+    fn merge(self, o: LimitedFits) -> LimitedFits {
+        LimitedFits {
+            particles: self.particles + o.particles,
+            smallest: self.smallest.min(o.smallest),
+            largest_omega_dt: self.largest_omega_dt.max(o.largest_omega_dt),
+        }
+    }
+}
+
+/// Resource: the pore-pressure limiter's record over the run, reported in `summary.json`
+/// (`pore_coupling`) and in the log at the end.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct PoreCouplingStats {
+    /// Steps in which at least one soil particle's pore-pressure term was scaled down.
+    pub limited_steps: u64,
+    /// Soil particle-steps scaled down.
+    pub limited_particle_steps: u64,
+    /// Smallest factor applied (1 when never limited).
+    pub smallest_factor: f64,
+    /// Largest ω Δt of the pore-pressure spring seen, before the limiter \[-\]
+    /// (`terrasph_core::seepage::PORE_COUPLING_MAX_OMEGA_DT` is the cap).
+    pub largest_omega_dt: f64,
+}
+
+impl Default for PoreCouplingStats {
+    fn default() -> Self {
+        PoreCouplingStats {
+            limited_steps: 0,
+            limited_particle_steps: 0,
+            smallest_factor: 1.0,
+            largest_omega_dt: 0.0,
+        }
+    }
+}
+
+impl PoreCouplingStats {
+    /// Add one step's record.
+    pub fn record(&mut self, l: LimitedFits) {
+        self.largest_omega_dt = self.largest_omega_dt.max(l.largest_omega_dt);
+        if l.particles > 0 {
+            self.limited_steps += 1;
+            self.limited_particle_steps += l.particles;
+            self.smallest_factor = self.smallest_factor.min(l.smallest);
         }
     }
 }
@@ -60,15 +146,19 @@ pub fn seepage_coupling<V: Vector>(
 /// (tension of the order of −B, far beyond the cavitation of real pore water near −100 kPa);
 /// with it the pair still creates no energy, since a water particle whose pressure the force
 /// ignores gets no reaction.
+///
+/// Each fit is scaled by the limiter of `terrasph_core::seepage::pore_coupling_limiter` with
+/// the step `step` allows next to its water before it is used or kept; returns how many were.
 pub fn coupling_pass<V: Vector, K: Kernel>(
     cache: &mut ParticleCache<V>,
     seepage: &SeepageMaterials<V>,
     kernel: K,
+    step: PoreStep,
     fits: &mut Vec<Option<FitGradient>>,
-) {
-    let ParticleCache { pos, vel, mass, rho, p, mat, rates, materials, grid, .. } = cache;
-    let (pos, vel, mass, rho, p, mat, materials, grid) =
-        (&*pos, &*vel, &*mass, &*rho, &*p, &*mat, &*materials, &*grid);
+) -> LimitedFits {
+    let ParticleCache { pos, vel, mass, rho, p, c: sound, mat, rates, materials, grid, .. } = cache;
+    let (pos, vel, mass, rho, p, sound, mat, materials, grid) =
+        (&*pos, &*vel, &*mass, &*rho, &*p, &*sound, &*mat, &*materials, &*grid);
     let s2 = kernel.support() * kernel.support();
     let soil_of = |i: usize| seepage.soil.get(mat[i] as usize).copied().flatten();
     let is_water = |i: usize| seepage.water.get(mat[i] as usize).copied().unwrap_or(false);
@@ -77,9 +167,13 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
     fits.clear();
     fits.resize(pos.len(), None);
     // pass 1: soil particles
-    rates.par_iter_mut().zip(fits.par_iter_mut()).with_min_len(256).enumerate().for_each(
-        |(i, (out, fit_out))| {
-            let Some(s) = soil_of(i) else { return };
+    let limited = rates
+        .par_iter_mut()
+        .zip(fits.par_iter_mut())
+        .with_min_len(256)
+        .enumerate()
+        .map(|(i, (out, fit_out))| {
+            let Some(s) = soil_of(i) else { return LimitedFits::NONE };
             let xi = pos[i];
             let vol_i = mass[i] / rho[i];
             let mut fit = LinearFit::default();
@@ -103,17 +197,48 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
                 force += pair_drag_force(coef, vel[a], vel[i], vol_i, vol_a, w);
             });
             let mut acc = pair_drag_accelerations(force, mass[i], s.params.porosity, 1.0).0;
+            let mut limited = LimitedFits::NONE;
             if fit.count() >= min_samples
                 && wet >= FIT_MIN_WET_FRACTION
                 && let Some(map) = fit.gradient_map::<V>()
             {
+                // the spring's stiffness from the same samples (second sweep: c_ia needs A⁻¹)
+                let (mut stiffness, mut c_max) = (0.0, 0.0_f64);
+                grid.for_each_candidate(i, |a| {
+                    if !is_water(a) {
+                        return;
+                    }
+                    let d = grid.min_image(pos[a] - xi);
+                    let r2 = d.length_squared();
+                    if r2 >= s2 || p[a] <= 0.0 {
+                        return; // water in tension gets no reaction, so it adds no stiffness
+                    }
+                    let c = map.coefficient(d, mass[a] / rho[a] * kernel.w(r2.sqrt()));
+                    stiffness += pore_coupling_stiffness(rho[a], sound[a], mass[a], c);
+                    c_max = c_max.max(sound[a]);
+                });
+                let omega_dt = if c_max > 0.0 {
+                    pore_coupling_frequency(stiffness, mass[i], s.grain_density) * step.dt(c_max)
+                } else {
+                    0.0
+                };
+                let alpha = pore_coupling_limiter(omega_dt, 1.0);
+                limited.largest_omega_dt = omega_dt;
+                let map = if alpha < 1.0 {
+                    limited.particles = 1;
+                    limited.smallest = alpha;
+                    map.scaled(alpha)
+                } else {
+                    map
+                };
                 acc -= fit.gradient::<V>(&map) / s.grain_density;
                 *fit_out = Some(map);
             }
             acc -= g_imp / s.grain_density;
             out.acc += acc;
-        },
-    );
+            limited
+        })
+        .reduce(|| LimitedFits::NONE, LimitedFits::merge);
     // pass 2: water particles
     let fits = &*fits;
     rates.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
@@ -147,4 +272,5 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
         out.acc += acc - g_imp / materials[mat[i] as usize].rho0;
         out.drho += drho;
     });
+    limited
 }

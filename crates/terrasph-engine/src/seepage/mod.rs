@@ -6,7 +6,9 @@
 //!   with a porosity and permeability and the water particles around it (equal and opposite
 //!   pair by pair), the pore-pressure gradient on the soil (−∇p_w/ρ_s, no momentum reaction;
 //!   its work paid for by the pore water's compression, a density rate), and an
-//!   imposed mean pore-pressure gradient for periodic seepage cells;
+//!   imposed mean pore-pressure gradient for periodic seepage cells; where the pore-pressure
+//!   spring would outrun the time step (an ill-conditioned fit) the term and its reaction are
+//!   scaled down together ([`PoreCouplingStats`] counts how often);
 //! - [`hold::hold_in_place`] in `Integrate/Update`, after the leap-frog: particles of held
 //!   bodies (a fixed soil skeleton) keep their initial position and zero velocity;
 //! - the drag's own step limit Δt ≤ 0.5/λ goes into the time step (`StepLimit::Drag`).
@@ -31,6 +33,7 @@ use bevy_ecs::prelude::*;
 use std::collections::BTreeMap;
 use terrasph_core::{SeepageParams, Vector};
 
+pub use coupling::PoreCouplingStats;
 pub use hold::Held;
 
 /// What a scene says about seepage (part of [`crate::Scene`]).
@@ -80,7 +83,8 @@ impl<V: Vector> SphPlugin<V> for SeepagePlugin {
     fn name(&self) -> &'static str {
         "seepage"
     }
-    fn build(&self, _world: &mut World, schedule: &mut Schedule) {
+    fn build(&self, world: &mut World, schedule: &mut Schedule) {
+        world.init_resource::<coupling::PoreCouplingStats>();
         schedule.add_systems(coupling::seepage_coupling::<V>.in_set(ForcesSet::Extra));
     }
 }
