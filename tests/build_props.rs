@@ -30,6 +30,7 @@ fn water() -> impl Strategy<Value = Material> {
                 sound_speed: fixed.map_or(SoundSpeed::Auto, SoundSpeed::Fixed),
                 typical_speed: None,
                 tait_gamma: 7.0,
+                cavitation_pressure: None,
                 alpha,
                 beta: 0.0,
             })

@@ -197,3 +197,49 @@ fn a_cohesive_cut_under_tension_does_not_clump() {
         .fold(0.0, f64::max);
     assert!(top < dx, "largest displacement {top} m");
 }
+
+/// A free water blob (no gravity, no walls) thrown apart by an outward velocity of 5 m/s at its
+/// rim, a quarter of the sound speed: what a splash does to a droplet.
+fn torn_blob(cavitation: Option<f64>) -> Simulation<glam::DVec2> {
+    use glam::DVec2;
+    use terrasph::engine::{MaterialSpec, Scene, WaterSpec};
+    let mut scene = Scene::<DVec2>::new("torn_blob", 0.01);
+    scene.gravity = DVec2::ZERO;
+    let w = scene.add_material(
+        "water",
+        MaterialSpec::Water(WaterSpec {
+            sound_speed: Some(20.0),
+            alpha: 0.1,
+            cavitation_pressure: cavitation,
+            ..WaterSpec::default()
+        }),
+    );
+    scene.add_box(w, DVec2::ZERO, DVec2::new(0.2, 0.2), DVec2::ZERO, false);
+    let centre = DVec2::new(0.1, 0.1);
+    for p in &mut scene.particles {
+        p.v = (p.x - centre) * 50.0;
+    }
+    scene.end_time = 0.03;
+    // room for the spray: the rim travels 0.15 m in 0.03 s
+    scene.domain = Some((DVec2::splat(-0.5), DVec2::splat(0.7)));
+    scene.build().unwrap()
+}
+
+#[test]
+fn a_blob_torn_apart_cavitates_instead_of_failing_in_tension() {
+    // The paper's Tait water holds any tension: the watchdog stops it once the blob's density
+    // falls below 0.7 rho0 (the tension is then of the order of B).
+    let err = torn_blob(None).run(|_| true).unwrap_err().to_string();
+    assert!(err.contains("is out of range") && err.contains("outside [0.7, 1.3] x rho0"), "{err}");
+    // With a cavitation pressure of 0 the same blob parts into spray: it runs to its end, no
+    // pressure below 0, the blob keeps spreading (no tension pulls it back), energy within budget.
+    let mut sim = torn_blob(Some(0.0));
+    assert_eq!(run_to_end(&mut sim), EndReason::EndTime);
+    let ps = sim.particles();
+    assert!(ps.iter().all(|p| p.p >= 0.0));
+    let lowest = ps.iter().map(|p| p.rho).fold(f64::INFINITY, f64::min);
+    assert!(lowest < 700.0, "the blob did not part: lowest density {lowest}");
+    let outward = ps.iter().filter(|p| (p.x - glam::DVec2::new(0.1, 0.1)).dot(p.v) > 0.0).count();
+    assert!(outward as f64 > 0.95 * ps.len() as f64, "{outward} of {} still moving outwards", ps.len());
+    assert_within_budget(&sim);
+}

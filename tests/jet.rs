@@ -104,9 +104,10 @@ fn case9_jet_on_dry_soil_is_stable_and_digs_deeper_with_speed() {
 
 #[test]
 fn case9_jet_on_saturated_soil_is_stable_and_digs_deeper_with_speed() {
-    // In 20 ms at 25 m/s the saturated crater stays under 2 dx (0.009 m, measured 2026-12-16):
-    // the pore water now resists the skeleton's compression (the reaction of the pore-pressure
-    // term, docs/physics.md), so the jet first loads the layer undrained. It deepens with speed
-    // and is 0.087 m at 100 m/s.
+    // In 20 ms at 25 m/s the saturated crater stays under 2 dx (0.018 m, measured 2026-12-16
+    // with the scene's water cavitating at p = 0; 0.009 m with the Tait water's tension): the
+    // pore water resists the skeleton's compression (the reaction of the pore-pressure term,
+    // docs/physics.md), so the jet first loads the layer undrained. It deepens with speed and
+    // reaches the tank's floor (0.2 m) at 100 m/s.
     case9("jet_saturated.ron", &[1.0, 25.0, 100.0], 100.0);
 }

@@ -13,7 +13,18 @@ use crate::{SymTensor, Tait};
 /// p = B((ρ/ρ₀)^γ − 1):
 ///
 /// e(ρ) = B [ (ρ^{γ−1} − ρ₀^{γ−1}) / ((γ−1) ρ₀^γ) + 1/ρ − 1/ρ₀ ] ≥ 0, zero at ρ = ρ₀.
+///
+/// With a cavitation pressure p_c (p = p_c below ρ_c = ρ(p_c), docs/physics.md, Fix
+/// (cavitation)) the same integral gives e(ρ) = e(ρ_c) + p_c (1/ρ_c − 1/ρ) for ρ < ρ_c.
 pub fn tait_internal_energy(tait: &Tait, rho: f64) -> f64 {
+    let rho_c = tait.cavitation_density();
+    if rho < rho_c {
+        return tait_energy_unclipped(tait, rho_c) + tait.p_min * (1.0 / rho_c - 1.0 / rho);
+    }
+    tait_energy_unclipped(tait, rho)
+}
+
+fn tait_energy_unclipped(tait: &Tait, rho: f64) -> f64 {
     let (b, g, r0) = (tait.b, tait.gamma, tait.rho0);
     if (g - 1.0).abs() < 1e-12 {
         // γ = 1: ∫ B (ρ'/ρ₀ − 1)/ρ'² dρ' = B [ln(ρ/ρ₀)/ρ₀ + 1/ρ − 1/ρ₀].
@@ -54,6 +65,28 @@ mod tests {
         // small compression: e ≈ c₀² (Δρ/ρ₀)² / 2
         let e = tait_internal_energy(&tait, 1001.0);
         assert!((e / (0.5 * 400.0 * 1e-6) - 1.0).abs() < 1e-2, "{e}");
+    }
+
+    #[test]
+    fn with_a_cavitation_pressure_the_energy_is_still_the_integral_of_p_over_rho_squared() {
+        // B = 57 143 Pa; p_c = −10 kPa is reached at ρ_c ≈ 973 kg/m³
+        let free = Tait::from_sound_speed(1000.0, 20.0, 7.0);
+        let tait = free.with_cavitation(-1.0e4);
+        let rho_c = tait.cavitation_density();
+        assert!((free.pressure(rho_c) + 1.0e4).abs() < 1e-6 && (960.0..990.0).contains(&rho_c), "{rho_c}");
+        assert_eq!(tait.pressure(900.0), -1.0e4);
+        assert_eq!(tait.pressure(1010.0), free.pressure(1010.0));
+        for rho in [850.0, 960.0, 980.0, 1020.0] {
+            let n = 40_000;
+            let h = (rho - 1000.0) / n as f64;
+            let num: f64 =
+                (0..n).map(|k| 1000.0 + (k as f64 + 0.5) * h).map(|r| tait.pressure(r) / (r * r) * h).sum();
+            let e = tait_internal_energy(&tait, rho);
+            assert!((e - num).abs() < 1e-6 * num.abs(), "rho {rho}: {e} vs {num}");
+        }
+        // below ρ_c the clipped water stores less than the free Tait water would
+        assert!(tait_internal_energy(&tait, 900.0) < tait_internal_energy(&free, 900.0));
+        assert_eq!(free.cavitation_density(), 0.0);
     }
 
     #[test]

@@ -9,17 +9,28 @@ pub struct Tait {
     pub b: f64,
     /// Exponent γ_T \[-\] (7 for water).
     pub gamma: f64,
+    /// Cavitation pressure p_c \[Pa\] (≤ 0; −∞ for none): the pressure is max(Eq. 24, p_c)
+    /// (docs/physics.md, Fix (cavitation), beyond the paper).
+    pub p_min: f64,
 }
 
 impl Tait {
     /// From the reference sound speed: B = ρ₀ c₀² / γ (Eq. 25 with c₀ = 10 V).
     pub fn from_sound_speed(rho0: f64, c0: f64, gamma: f64) -> Self {
-        Tait { rho0, b: rho0 * c0 * c0 / gamma, gamma }
+        Tait { rho0, b: rho0 * c0 * c0 / gamma, gamma, p_min: f64::NEG_INFINITY }
     }
-    /// Pressure p(ρ) \[Pa\] (Eq. 24).
+    /// The same equation with the cavitation pressure `p_min` \[Pa\] (≤ 0).
+    pub fn with_cavitation(self, p_min: f64) -> Self {
+        Tait { p_min, ..self }
+    }
+    /// Pressure p(ρ) = max(B \[(ρ/ρ₀)^γ − 1\], p_c) \[Pa\] (Eq. 24; p_c of [`Tait::p_min`]).
     #[inline(always)]
     pub fn pressure(&self, rho: f64) -> f64 {
-        self.b * (pow(rho / self.rho0, self.gamma) - 1.0)
+        (self.b * (pow(rho / self.rho0, self.gamma) - 1.0)).max(self.p_min)
+    }
+    /// Density below which the water has cavitated, ρ_c = ρ(p_c) \[kg/m³\] (0 without a limit).
+    pub fn cavitation_density(&self) -> f64 {
+        if self.p_min == f64::NEG_INFINITY { 0.0 } else { self.density(self.p_min) }
     }
     /// Density for a given pressure, the inverse of Eq. 24 \[kg/m³\]; used to start water
     /// from the hydrostatic density ρ(z) for p = ρ₀ g z (PHYSICS.md, Water).
@@ -127,7 +138,7 @@ mod tests {
     #[test]
     fn integer_and_fractional_exponents_agree_with_powf() {
         for gamma in [7.0, 1.0, 7.5] {
-            let t = Tait { rho0: 1000.0, b: 1e5, gamma };
+            let t = Tait { rho0: 1000.0, b: 1e5, gamma, p_min: f64::NEG_INFINITY };
             for rho in [990.0, 1000.0, 1013.7] {
                 let exact = 1e5 * ((rho / 1000.0f64).powf(gamma) - 1.0);
                 assert!((t.pressure(rho) - exact).abs() <= 1e-12 * 1e5);

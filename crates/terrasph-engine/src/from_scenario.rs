@@ -76,6 +76,7 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
                 tait_gamma: w.tait_gamma,
                 alpha: w.alpha,
                 beta: w.beta,
+                cavitation_pressure: w.cavitation_pressure,
             }),
             sc::Material::Soil(so) => {
                 let elastic = match so.bulk_modulus {

@@ -26,6 +26,9 @@ pub struct WaterSpec {
     pub alpha: f64,
     /// Artificial viscosity β (Eq. 38).
     pub beta: f64,
+    /// Cavitation pressure \[Pa\] (≤ 0): the Tait pressure is not allowed below it
+    /// (docs/physics.md, Fix (cavitation)); None: no limit (the paper).
+    pub cavitation_pressure: Option<f64>,
 }
 
 impl Default for WaterSpec {
@@ -38,6 +41,7 @@ impl Default for WaterSpec {
             typical_speed: None,
             tait_gamma: 7.0,
             alpha: 0.01,
+            cavitation_pressure: None,
             beta: 0.0,
         }
     }

@@ -4,7 +4,8 @@
 //! the likely cause; `Simulation::run` then writes a last frame and the CLI `summary.json`.
 //!
 //! 1. Δt collapsing below [`DT_FLOOR_FRACTION`] × the first step's Δt;
-//! 2. density outside [`DENSITY_RANGE`] × ρ₀ (water) or [`SOIL_DENSITY_RANGE`] × ρ₀ (soil);
+//! 2. density outside [`DENSITY_RANGE`] × ρ₀ (water; [`CAVITATED_DENSITY_RANGE`] for water
+//!    with a cavitation pressure) or [`SOIL_DENSITY_RANGE`] × ρ₀ (soil);
 //! 3. a particle through a wall: more than [`WALL_TOLERANCE`] × dx behind the wall line of
 //!    its nearest wall particle (particle walls, every [`WALL_CHECK_EVERY`] steps), or its
 //!    last move crossing a repulsive-wall segment (every step, 2D);
@@ -29,6 +30,12 @@ use terrasph_core::{StepLimit, Vector};
 pub const DT_FLOOR_FRACTION: f64 = 1e-4;
 /// Water density must stay within this range of ρ₀ (a Tait pressure of +5 B at the top).
 pub const DENSITY_RANGE: (f64, f64) = (0.7, 1.3);
+/// Density range of water with a cavitation pressure (`cavitation_pressure`): wide below, since
+/// water that has cavitated carries no more tension and its continuity density measures the
+/// volume it spreads over, not a pressure (a sheet of the 100 m/s jet spreading over the tank's
+/// floor fell to 0.20 ρ₀ at dx = 5 mm); the bottom only catches a density heading for zero.
+/// The top is [`DENSITY_RANGE`]'s.
+pub const CAVITATED_DENSITY_RANGE: (f64, f64) = (0.05, DENSITY_RANGE.1);
 /// Soil density must stay within this range of ρ₀. Wide below: the soil's stress does not
 /// come from its density, and where a granular flow spreads into a layer one or two particles
 /// thick its continuity density falls (to 0.5 ρ₀ at the front of the column collapse at
@@ -141,6 +148,7 @@ pub fn watchdog_checks<V: Vector>(
     budget: Option<Res<EnergyBudget>>,
     motions: Option<Res<WallMotions<V>>>,
     stage: Option<Res<crate::integrator::StepStage>>,
+    water: Option<Res<crate::water::WaterMaterials>>,
     mut state: ResMut<WatchdogState>,
     mut status: ResMut<RunStatus>,
     query: Checked<'_, '_, V>,
@@ -165,6 +173,14 @@ pub fn watchdog_checks<V: Vector>(
     let range = |m: &MaterialId| -> Option<(f64, f64, f64)> {
         let info = &mats[m.0 as usize];
         match info.phase.as_str() {
+            "water"
+                if water
+                    .as_ref()
+                    .and_then(|w| w.get(*m))
+                    .is_some_and(|w| w.tait.p_min > f64::NEG_INFINITY) =>
+            {
+                Some((info.rho0, CAVITATED_DENSITY_RANGE.0, CAVITATED_DENSITY_RANGE.1))
+            }
             "water" => Some((info.rho0, DENSITY_RANGE.0, DENSITY_RANGE.1)),
             "soil" => Some((info.rho0, SOIL_DENSITY_RANGE.0, SOIL_DENSITY_RANGE.1)),
             _ => None,

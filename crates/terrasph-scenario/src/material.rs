@@ -56,6 +56,13 @@ pub struct Water {
     /// Default: 7.
     #[serde(default = "default_tait_gamma")]
     pub tait_gamma: f64,
+    /// Cavitation pressure, Pa (a gauge pressure, at most 0): the Tait pressure is not allowed
+    /// below it, so water in tension parts instead of pulling (docs/physics.md, Fix
+    /// (cavitation), beyond the paper). About −1.0e5 for water under the atmosphere (its
+    /// absolute pressure cannot fall below the vapour pressure, 2.3 kPa at 20 °C). Default
+    /// (`None`): no limit, the paper's Tait equation in tension as in compression.
+    #[serde(default)]
+    pub cavitation_pressure: Option<f64>,
     /// Artificial viscosity coefficient `α` of Eq. 38 (dimensionless).
     /// Default: 0.01 (the paper's value for water).
     #[serde(default = "default_water_alpha")]

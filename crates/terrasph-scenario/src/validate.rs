@@ -429,6 +429,19 @@ impl Checker {
                 format!("Tait exponent tait_gamma must be at least 1, got {}", num(w.tait_gamma)),
             );
         }
+        if let Some(pc) = w.cavitation_pressure {
+            let path = format!("{base}.cavitation_pressure");
+            if self.finite(&path, "cavitation pressure", pc) && pc > 0.0 {
+                self.push(
+                    &path,
+                    "cavitation_pressure <= 0",
+                    format!(
+                        "cavitation pressure must be a tension (a gauge pressure at most 0 Pa; about -1e5 Pa for water under the atmosphere), got {} Pa",
+                        num(pc)
+                    ),
+                );
+            }
+        }
         self.non_negative(&format!("{base}.alpha"), "artificial viscosity alpha", w.alpha, "");
         self.non_negative(&format!("{base}.beta"), "artificial viscosity beta", w.beta, "");
     }

@@ -104,7 +104,7 @@ fn unknown_field_names_the_field_and_the_place() {
         err.to_string(),
         "assets/x.ron:38:21: Unexpected field named `viscosty` in `Water`, expected one of \
          `density`, `viscosity`, `viscosity_model`, `sound_speed`, `typical_speed`, \
-         `tait_gamma`, `alpha`, or `beta` instead"
+         `tait_gamma`, `cavitation_pressure`, `alpha`, or `beta` instead"
     );
 }
 

@@ -150,7 +150,8 @@ fn bad_path_error_texts() {
     assert_eq!(
         set(&mut s, "materials.water.viscosty=1").unwrap_err(),
         "--set materials.water.viscosty=1: no field `viscosty` in `materials.water` (Water) \
-         (fields: density, viscosity, viscosity_model, sound_speed, typical_speed, tait_gamma, alpha, beta)"
+         (fields: density, viscosity, viscosity_model, sound_speed, typical_speed, tait_gamma, \
+         cavitation_pressure, alpha, beta)"
     );
     assert_eq!(
         set(&mut s, "materials.sand.density=1").unwrap_err(),

@@ -43,6 +43,7 @@ fn wild_material() -> impl Strategy<Value = Material> {
                     sound_speed: fixed.map_or(SoundSpeed::Auto, SoundSpeed::Fixed),
                     typical_speed,
                     tait_gamma: 7.0,
+                    cavitation_pressure: None,
                     alpha,
                     beta: 0.0,
                 })

@@ -78,6 +78,11 @@ fn water_rules() {
         (|w| w.density = 0.0, "density", "density must be positive, got 0 kg/m³"),
         (|w| w.viscosity = -1e-3, "viscosity", "viscosity must not be negative, got -0.001 Pa s"),
         (|w| w.tait_gamma = 0.5, "tait_gamma", "Tait exponent tait_gamma must be at least 1, got 0.5"),
+        (
+            |w| w.cavitation_pressure = Some(2e3),
+            "cavitation_pressure",
+            "cavitation pressure must be a tension (a gauge pressure at most 0 Pa; about -1e5 Pa for water under the atmosphere), got 2000 Pa",
+        ),
         (|w| w.alpha = -0.1, "alpha", "artificial viscosity alpha must not be negative, got -0.1"),
         (|w| w.beta = -1.0, "beta", "artificial viscosity beta must not be negative, got -1"),
         (
@@ -93,6 +98,8 @@ fn water_rules() {
     }
     assert!(problems_after(minimal(), |s| water(s).viscosity = 0.0).is_empty());
     assert!(problems_after(minimal(), |s| water(s).tait_gamma = 1.0).is_empty());
+    assert!(problems_after(minimal(), |s| water(s).cavitation_pressure = Some(-1e5)).is_empty());
+    assert!(problems_after(minimal(), |s| water(s).cavitation_pressure = Some(0.0)).is_empty());
 }
 
 #[test]
@@ -251,6 +258,7 @@ fn every_number_must_be_finite() {
         (|s| s.time.dt_fixed = Some(f64::INFINITY), "time.dt_fixed"),
         (|s| water(s).density = f64::NAN, "materials.water.density"),
         (|s| water(s).tait_gamma = f64::NAN, "materials.water.tait_gamma"),
+        (|s| water(s).cavitation_pressure = Some(f64::NEG_INFINITY), "materials.water.cavitation_pressure"),
         (|s| water(s).alpha = f64::NAN, "materials.water.alpha"),
         (|s| water(s).beta = f64::NAN, "materials.water.beta"),
         (|s| water(s).sound_speed = SoundSpeed::Fixed(f64::NAN), "materials.water.sound_speed"),
