@@ -203,7 +203,19 @@ pub fn run(out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, Val
         ));
     }
     for (scene, _) in SCENES {
-        let depth: Vec<f64> = results.iter().filter(|r| r.scene == scene).map(|r| r.crater[0]).collect();
+        let runs: Vec<&JetRun> = results.iter().filter(|r| r.scene == scene).collect();
+        let depth: Vec<f64> = runs.iter().map(|r| r.crater[0]).collect();
+        // a run the watchdog stopped is compared at its stop, and the label says so
+        let stopped: Vec<String> = runs
+            .iter()
+            .filter(|r| r.failure.is_some())
+            .map(|r| format!("{} m/s stopped at t = {} s", sig(r.speed, 3), sig(r.time, 3)))
+            .collect();
+        let when = if stopped.is_empty() {
+            format!("t = {T_END} s")
+        } else {
+            format!("at each run's end: {}", stopped.join(", "))
+        };
         checks.push(Check::new(
             format!("{scene}: a crater forms at 25 m/s"),
             format!("depth > 2 dx = {} m", 2.0 * dx),
@@ -213,7 +225,7 @@ pub fn run(out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, Val
             Verdict::of(depth[1] > 2.0 * dx),
         ));
         checks.push(Check::new(
-            format!("{scene}: the crater deepens with jet speed (t = {T_END} s)"),
+            format!("{scene}: the crater deepens with jet speed ({when})"),
             "depth(1) < depth(25) < depth(100 m/s)",
             format!("{} < {} < {} m", sig(depth[0], 3), sig(depth[1], 3), sig(depth[2], 3)),
             "",
@@ -222,10 +234,11 @@ pub fn run(out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, Val
         ));
     }
     let table = Table {
-        title: format!("Crater and energy at t = {T_END} s against jet speed"),
+        title: format!("Crater and energy at t = {T_END} s (or at the stop) against jet speed"),
         header: [
             "soil",
             "jet [m/s]",
+            "t [s]",
             "depth [m]",
             "width [m]",
             "eroded [kg/m]",
@@ -244,6 +257,7 @@ pub fn run(out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, Val
                 vec![
                     r.scene.clone(),
                     sig(r.speed, 3),
+                    sig(r.time, 3),
                     sig(r.crater[0], 3),
                     sig(r.crater[1], 3),
                     sig(r.crater[2], 3),
