@@ -200,10 +200,14 @@ fn a_cohesive_cut_under_tension_does_not_clump() {
 
 /// A free water blob (no gravity, no walls) thrown apart by an outward velocity of 5 m/s at its
 /// rim, a quarter of the sound speed: what a splash does to a droplet.
-fn torn_blob(cavitation: Option<f64>) -> Simulation<glam::DVec2> {
+fn torn_blob(cavitation: Option<f64>, integrator: &str) -> Simulation<glam::DVec2> {
     use glam::DVec2;
     use terrasph::engine::{MaterialSpec, Scene, WaterSpec};
     let mut scene = Scene::<DVec2>::new("torn_blob", 0.01);
+    scene.integrator = match integrator {
+        "Symplectic" => terrasph::engine::Integrator::Symplectic,
+        _ => terrasph::engine::Integrator::LeapFrog,
+    };
     scene.gravity = DVec2::ZERO;
     let w = scene.add_material(
         "water",
@@ -229,17 +233,28 @@ fn torn_blob(cavitation: Option<f64>) -> Simulation<glam::DVec2> {
 fn a_blob_torn_apart_cavitates_instead_of_failing_in_tension() {
     // The paper's Tait water holds any tension: the watchdog stops it once the blob's density
     // falls below 0.7 rho0 (the tension is then of the order of B).
-    let err = torn_blob(None).run(|_| true).unwrap_err().to_string();
+    let err = torn_blob(None, "LeapFrog").run(|_| true).unwrap_err().to_string();
     assert!(err.contains("is out of range") && err.contains("outside [0.7, 1.3] x rho0"), "{err}");
     // With a cavitation pressure of 0 the same blob parts into spray: it runs to its end, no
-    // pressure below 0, the blob keeps spreading (no tension pulls it back), energy within budget.
-    let mut sim = torn_blob(Some(0.0));
-    assert_eq!(run_to_end(&mut sim), EndReason::EndTime);
+    // pressure below 0 and no density below the cavitation density (ρ(0) = ρ₀: spray is water
+    // at ρ₀), the blob keeps spreading (no tension pulls it back), energy within budget.
+    for integrator in ["LeapFrog", "Symplectic"] {
+        let mut sim = torn_blob(Some(0.0), integrator);
+        let r0 = spread(&mut sim);
+        assert_eq!(run_to_end(&mut sim), EndReason::EndTime);
+        let ps = sim.particles();
+        assert!(ps.iter().all(|p| p.p >= 0.0));
+        let lowest = ps.iter().map(|p| p.rho).fold(f64::INFINITY, f64::min);
+        assert_eq!(lowest, 1000.0, "{integrator}");
+        // ballistic: each particle keeps its start velocity, r = r0 + 50 r0 t = 2.5 r0 at 0.03 s
+        let r1 = spread(&mut sim);
+        assert!((r1 / r0 - 2.5).abs() < 0.01, "{integrator}: spread {r0} -> {r1}");
+        assert_within_budget(&sim);
+    }
+}
+
+/// Mean distance of the particles from the blob's centre \[m\].
+fn spread(sim: &mut Simulation<glam::DVec2>) -> f64 {
     let ps = sim.particles();
-    assert!(ps.iter().all(|p| p.p >= 0.0));
-    let lowest = ps.iter().map(|p| p.rho).fold(f64::INFINITY, f64::min);
-    assert!(lowest < 700.0, "the blob did not part: lowest density {lowest}");
-    let outward = ps.iter().filter(|p| (p.x - glam::DVec2::new(0.1, 0.1)).dot(p.v) > 0.0).count();
-    assert!(outward as f64 > 0.95 * ps.len() as f64, "{outward} of {} still moving outwards", ps.len());
-    assert_within_budget(&sim);
+    ps.iter().map(|p| (p.x - glam::DVec2::new(0.1, 0.1)).length()).sum::<f64>() / ps.len() as f64
 }

@@ -96,20 +96,41 @@ pub fn choose_time_step<V: Vector>(
     }
 }
 
+/// Least density of each material \[kg/m³\], indexed by `MaterialId.0`: the cavitation
+/// density ρ_c = ρ(p_c) of water with a cavitation pressure (docs/physics.md, Fix
+/// (cavitation)), 0 for every other material. Water that has cavitated carries no tension
+/// below ρ_c; without this floor its continuity density keeps falling as spray spreads
+/// (to 0.05 ρ₀ in the full-resolution jets, where the watchdog stopped them), so the
+/// integrators keep it at ρ_c, as a spray droplet is water at ρ_c. The stored energy does not
+/// change at p_c = 0 (e is constant below ρ_c) and falls for p_c < 0: no energy is created.
+pub fn density_floors(n_materials: usize, water: Option<&crate::water::WaterMaterials>) -> Vec<f64> {
+    (0..n_materials)
+        .map(|m| water.and_then(|w| w.get(MaterialId(m as u16))).map_or(0.0, |w| w.tait.cavitation_density()))
+        .collect()
+}
+
+/// `x`, or `floor` where x is below it; a NaN stays NaN (for the watchdog to report).
+#[inline]
+pub fn at_least(x: f64, floor: f64) -> f64 {
+    if x < floor { floor } else { x }
+}
+
 /// System: the leap-frog update of every moving particle, table by table with rayon.
 /// Reads Acceleration, DensityRate, MaterialId and the clock; writes Position, Velocity,
 /// HalfVelocity, Density, HalfDensity. Boundary particles keep their position; their density
-/// comes from the boundary plugin.
+/// comes from the boundary plugin. Density stays at or above [`density_floors`].
 pub fn leapfrog<V: Vector>(
     clock: Res<SimClock>,
     registry: Res<MaterialRegistry>,
     cache: Res<ParticleCache<V>>,
     config: Res<SimConfig<V>>,
+    water: Option<Res<crate::water::WaterMaterials>>,
     mut query: KinematicQuery<V>,
 ) {
     let dt = clock.dt;
     let kick = 0.5 * (clock.dt_prev + dt);
     let moving: Vec<bool> = registry.entries().iter().map(|m| !m.boundary).collect();
+    let floor = density_floors(moving.len(), water.as_deref());
     let continuity = config.density == crate::config::DensityMode::Continuity;
     let grid = &cache.grid;
     let one = |m: &MaterialId,
@@ -127,8 +148,9 @@ pub fn leapfrog<V: Vector>(
         x.0 = grid.wrap(x.0 + vh.0 * dt);
         v.0 = vh.0 + a.0 * (0.5 * dt);
         if continuity {
-            rhoh.0 += drho.0 * kick;
-            rho.0 = rhoh.0 + drho.0 * (0.5 * dt);
+            let least = floor[m.0 as usize];
+            rhoh.0 = at_least(rhoh.0 + drho.0 * kick, least);
+            rho.0 = at_least(rhoh.0 + drho.0 * (0.5 * dt), least);
         }
     };
     for_each_kinematic(&mut query, one);

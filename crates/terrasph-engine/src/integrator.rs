@@ -78,18 +78,21 @@ pub fn last_stage(stage: Option<Res<StepStage>>) -> bool {
 /// in `HalfDensity` and moves the state to the half step; stage 1 corrects from the half-step
 /// rates. Reads Acceleration, DensityRate, MaterialId, the clock, the stage; writes Position,
 /// Velocity, HalfVelocity, Density, HalfDensity of moving particles (boundary particles keep
-/// theirs; with summation density, ρ comes from `SphSet::Density`).
+/// theirs; with summation density, ρ comes from `SphSet::Density`). Density stays at or above
+/// [`crate::integrate::density_floors`].
 pub fn symplectic<V: Vector>(
     clock: Res<SimClock>,
     stage: Res<StepStage>,
     registry: Res<MaterialRegistry>,
     cache: Res<ParticleCache<V>>,
     config: Res<SimConfig<V>>,
+    water: Option<Res<crate::water::WaterMaterials>>,
     mut query: crate::integrate::KinematicQuery<V>,
 ) {
     let dt = clock.dt;
     let predict = stage.is_first();
     let moving: Vec<bool> = registry.entries().iter().map(|m| !m.boundary).collect();
+    let floor = crate::integrate::density_floors(moving.len(), water.as_deref());
     let continuity = config.density == crate::config::DensityMode::Continuity;
     let grid = &cache.grid;
     let one = |m: &MaterialId,
@@ -109,7 +112,7 @@ pub fn symplectic<V: Vector>(
             v.0 = half_step(v.0, a.0, dt);
             if continuity {
                 rhon.0 = rho.0;
-                rho.0 = half_step_scalar(rho.0, drho.0, dt);
+                rho.0 = crate::integrate::at_least(half_step_scalar(rho.0, drho.0, dt), floor[m.0 as usize]);
             }
         } else {
             let (x1, v1) = correct(x.0, vn.0, a.0, dt);
@@ -117,7 +120,10 @@ pub fn symplectic<V: Vector>(
             v.0 = v1;
             vn.0 = v1;
             if continuity {
-                rho.0 = correct_density(rhon.0, rho.0, drho.0, dt);
+                rho.0 = crate::integrate::at_least(
+                    correct_density(rhon.0, rho.0, drho.0, dt),
+                    floor[m.0 as usize],
+                );
                 rhon.0 = rho.0;
             }
         }
