@@ -109,10 +109,11 @@ pub fn density_floors(n_materials: usize, water: Option<&crate::water::WaterMate
         .collect()
 }
 
-/// `x`, or `floor` where x is below it; a NaN stays NaN (for the watchdog to report).
+/// `x`, or `floor` where x is below a positive floor (a floor of 0 is none: even a negative
+/// density passes unchanged, and a NaN stays NaN, for the watchdog to report).
 #[inline]
 pub fn at_least(x: f64, floor: f64) -> f64 {
-    if x < floor { floor } else { x }
+    if floor > 0.0 && x < floor { floor } else { x }
 }
 
 /// System: the leap-frog update of every moving particle, table by table with rayon.
