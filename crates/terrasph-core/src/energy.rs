@@ -48,16 +48,18 @@ pub fn elastic_energy_density(p: f64, s: &SymTensor, bulk: f64, shear: f64) -> f
 mod tests {
     use super::*;
 
+    /// The defining integral ∫_{ρ₀}^{ρ} p/ρ'² dρ' by the midpoint rule on `n` intervals.
+    fn midpoint_energy(tait: &Tait, rho: f64, n: usize) -> f64 {
+        let h = (rho - tait.rho0) / n as f64;
+        (0..n).map(|k| tait.rho0 + (k as f64 + 0.5) * h).map(|r| tait.pressure(r) / (r * r) * h).sum()
+    }
+
     #[test]
     fn tait_energy_is_the_integral_of_p_over_rho_squared() {
         let tait = Tait::from_sound_speed(1000.0, 20.0, 7.0);
         assert_eq!(tait_internal_energy(&tait, 1000.0), 0.0);
         for rho in [960.0, 990.0, 1010.0, 1050.0] {
-            // midpoint rule of the defining integral
-            let n = 20_000;
-            let h = (rho - 1000.0) / n as f64;
-            let num: f64 =
-                (0..n).map(|k| 1000.0 + (k as f64 + 0.5) * h).map(|r| tait.pressure(r) / (r * r) * h).sum();
+            let num = midpoint_energy(&tait, rho, 20_000);
             let e = tait_internal_energy(&tait, rho);
             assert!(e > 0.0);
             assert!((e - num).abs() < 1e-6 * num.abs(), "rho {rho}: {e} vs {num}");
@@ -77,10 +79,7 @@ mod tests {
         assert_eq!(tait.pressure(900.0), -1.0e4);
         assert_eq!(tait.pressure(1010.0), free.pressure(1010.0));
         for rho in [850.0, 960.0, 980.0, 1020.0] {
-            let n = 40_000;
-            let h = (rho - 1000.0) / n as f64;
-            let num: f64 =
-                (0..n).map(|k| 1000.0 + (k as f64 + 0.5) * h).map(|r| tait.pressure(r) / (r * r) * h).sum();
+            let num = midpoint_energy(&tait, rho, 40_000);
             let e = tait_internal_energy(&tait, rho);
             assert!((e - num).abs() < 1e-6 * num.abs(), "rho {rho}: {e} vs {num}");
         }
