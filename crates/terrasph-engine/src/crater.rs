@@ -9,13 +9,16 @@
 //!   particles within 1.5 dx (on the square lattice an interior particle has 8, one on a flat
 //!   surface 5, a corner 3; splashed grains flying alone, in pairs or in threes fewer);
 //! - **initial surface** s⁰_k: the highest initial position of a soil particle in column k,
-//!   plus dx/2; **surface** s_k: the highest bed particle in column k now, + dx/2 (the soil's
-//!   initial bottom, lowest y⁰ − dx/2, when none is left: dug to the floor);
+//!   plus dx/2, taken once from the scene's soil when the run is built ([`InitialSoil`]:
+//!   soil that later leaves through an outlet still defines it); **surface** s_k: the highest
+//!   bed particle in column k now, + dx/2 (the soil's initial bottom, lowest y⁰ − dx/2, when
+//!   none is left: dug to the floor);
 //! - **crater depth** \[m\]: max_k (s⁰_k − s_k) over the band;
 //! - **crater width** \[m\]: x_last − x_first + dx over the columns lowered by more than
 //!   [`CRATER_THRESHOLD_DX`] dx (0 when none is);
 //! - **eroded mass** \[kg/m in 2D\]: the soil mass displaced by more than
-//!   [`ERODED_DISPLACEMENT_DX`] dx from its initial position (anywhere in the scene);
+//!   [`ERODED_DISPLACEMENT_DX`] dx from its initial position (anywhere in the scene), plus the
+//!   soil mass no longer in the scene (removed by an outlet);
 //! - **lifted mass** \[kg/m\]: the soil mass whose centre lies above the initial surface of the
 //!   column it is in now (the splash and the rim; columns of the whole soil, spacing dx).
 
@@ -58,20 +61,60 @@ fn column(x: f64, x_c: f64, dx: f64) -> i64 {
     ((x - x_c) / dx).round() as i64
 }
 
-/// Crater depth and width under the line x = `x_c` over the band of half-width `half_width`,
-/// eroded and lifted soil mass (definitions in the module doc). `soil` holds every soil
-/// particle of the scene. NaN depth and zero width when the band holds no soil.
-pub fn measure_crater<V: Vector>(soil: &[SoilPoint<V>], x_c: f64, half_width: f64, dx: f64) -> CraterMeasure {
-    let (x, y) = (|p: V| p.get(0), |p: V| p.get(1));
-    // Initial surface by column, over the whole soil (the lifted mass needs every column).
-    let mut s0: HashMap<i64, f64> = HashMap::new();
-    let mut bottom = f64::INFINITY;
-    for p in soil {
-        let top = s0.entry(column(x(p.x0), x_c, dx)).or_insert(f64::NEG_INFINITY);
-        *top = top.max(y(p.x0) + 0.5 * dx);
-        bottom = bottom.min(y(p.x0) - 0.5 * dx);
+/// The soil's initial surface by column, its initial bottom and its mass, the reference the
+/// crater is measured against. Taken once, from the initial soil, so that it does not change
+/// when soil is removed by an outlet.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitialSoil {
+    /// Abscissa of column 0 (the crater line) \[m\].
+    x_c: f64,
+    /// Column spacing \[m\].
+    dx: f64,
+    /// s⁰_k by column index k \[m\].
+    top: HashMap<i64, f64>,
+    /// Lowest initial y − dx/2 of the soil \[m\] (the surface of a column dug to the floor).
+    bottom: f64,
+    /// Highest s⁰_k \[m\] (the initial surface outside the soil's columns).
+    highest: f64,
+    /// Initial soil mass \[kg, kg/m in 2D\].
+    mass: f64,
+}
+
+impl InitialSoil {
+    /// The reference of the soil whose (initial position, mass) are `soil`, in columns of
+    /// width `dx` centred on x_c + k dx. With no soil every column is unknown and the crater
+    /// depth is NaN.
+    pub fn new<V: Vector>(soil: impl IntoIterator<Item = (V, f64)>, x_c: f64, dx: f64) -> Self {
+        let (mut top, mut bottom, mut mass) = (HashMap::new(), f64::INFINITY, 0.0);
+        for (p, m) in soil {
+            mass += m;
+            let s = top.entry(column(p.get(0), x_c, dx)).or_insert(f64::NEG_INFINITY);
+            *s = f64::max(*s, p.get(1) + 0.5 * dx);
+            bottom = bottom.min(p.get(1) - 0.5 * dx);
+        }
+        let highest = top.values().copied().fold(f64::NEG_INFINITY, f64::max);
+        InitialSoil { x_c, dx, top, bottom, highest, mass }
     }
-    let highest = s0.values().copied().fold(f64::NEG_INFINITY, f64::max);
+}
+
+/// Crater depth and width under the line x = `x_c` over the band of half-width `half_width`,
+/// eroded and lifted soil mass (definitions in the module doc), the initial surface taken
+/// from the soil's own initial positions. `soil` holds every soil particle of the scene.
+/// NaN depth and zero width when no column of the band held soil.
+pub fn measure_crater<V: Vector>(soil: &[SoilPoint<V>], x_c: f64, half_width: f64, dx: f64) -> CraterMeasure {
+    measure_crater_from(soil, &InitialSoil::new(soil.iter().map(|p| (p.x0, p.mass)), x_c, dx), half_width)
+}
+
+/// [`measure_crater`] against a stored initial surface (its line and spacing), so that soil
+/// removed since the start still counts as dug out.
+pub fn measure_crater_from<V: Vector>(
+    soil: &[SoilPoint<V>],
+    initial: &InitialSoil,
+    half_width: f64,
+) -> CraterMeasure {
+    let (x, y) = (|p: V| p.get(0), |p: V| p.get(1));
+    let (x_c, dx) = (initial.x_c, initial.dx);
+    let (s0, bottom, highest) = (&initial.top, initial.bottom, initial.highest);
     // Bed particles in the band: a hash of the soil near it, cells 1.5 dx wide.
     let reach = 1.5 * dx;
     let k_max = (half_width / dx + 1e-9).floor() as i64;
@@ -120,7 +163,9 @@ pub fn measure_crater<V: Vector>(soil: &[SoilPoint<V>], x_c: f64, half_width: f6
         (Some(a), Some(b)) => (b - a + 1) as f64 * dx,
         _ => 0.0,
     };
-    let (mut eroded, mut lifted) = (0.0, 0.0);
+    // soil no longer in the scene (removed by an outlet) was eroded too
+    let present: f64 = soil.iter().map(|p| p.mass).sum();
+    let (mut eroded, mut lifted) = ((initial.mass - present).max(0.0), 0.0);
     for p in soil {
         if (p.x - p.x0).length() > ERODED_DISPLACEMENT_DX * dx {
             eroded += p.mass;
@@ -216,9 +261,21 @@ mod tests {
     fn a_column_dug_to_the_floor_measures_the_whole_layer() {
         let soil: Vec<_> = layer().into_iter().filter(|p| ((p.x.x / DX) as i64) != 10).collect();
         let m = measure_crater(&soil, 0.105, 0.0, DX);
-        // no soil left in the column: the surface is the initial bottom (0), but the column's
-        // initial surface is unknown too, so it does not count
+        // no soil left in the column and none that started there: its initial surface is
+        // unknown too, so it does not count
         assert!(m.depth.is_nan(), "{m:?}");
+        // the same column against the initial surface stored before its soil was removed
+        // (through an outlet): dug to the floor, the whole layer
+        let initial = InitialSoil::new(layer().into_iter().map(|p| (p.x0, p.mass)), 0.105, DX);
+        let m = measure_crater_from(&soil, &initial, 0.0);
+        assert!((m.depth - 0.1).abs() < 1e-12, "{m:?}");
+        assert!((m.width - DX).abs() < 1e-12, "{m:?}");
+        // all the soil removed: every column of the band is dug to the floor
+        let m = measure_crater_from::<DVec2>(&[], &initial, 0.05);
+        assert!((m.depth - 0.1).abs() < 1e-12, "{m:?}");
+        assert!((m.width - 0.11).abs() < 1e-12, "{m:?}");
+        // and all of its 200 unit masses count as eroded
+        assert_eq!((m.eroded, m.lifted), (200.0, 0.0));
         let mut soil = layer();
         for p in soil.iter_mut().filter(|p| ((p.x.x / DX) as i64) == 10) {
             p.x.x += 0.5; // moved away: the initial surface is known, the column is empty

@@ -202,8 +202,8 @@ pub fn sample_probes_now<V: Vector>(world: &mut World) {
                 .map(|&e| world.get::<InitialPosition<V>>(e).map_or(V::ZERO, |x| x.0))
                 .collect();
         }
-        for p in &probes.probes {
-            row.extend(p.sample(cache, probes, &ctx));
+        for (k, p) in probes.probes.iter().enumerate() {
+            row.extend(p.sample(k, cache, probes, &ctx));
         }
     }
     let mut state = world.resource_mut::<OutputState>();

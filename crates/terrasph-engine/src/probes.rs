@@ -5,7 +5,7 @@
 //! [`crate::crater`].
 
 use crate::cache::ParticleCache;
-use crate::crater::{SoilPoint, kinetic_and_potential, measure_crater};
+use crate::crater::{InitialSoil, SoilPoint, kinetic_and_potential, measure_crater_from};
 use crate::walls::RepulsiveSegment;
 use bevy_ecs::prelude::*;
 use terrasph_core::{CubicSpline, Kernel, KernelKind, Vector, WendlandC2};
@@ -88,6 +88,9 @@ pub struct ProbeSet<V: Vector> {
     pub phase: Vec<ProbePhase>,
     /// Gravity \[m/s²\] (for the potential energy).
     pub gravity: V,
+    /// By probe index: the soil's initial surface under each crater probe's line, taken from
+    /// the scene's soil when the run is built (None for the other probes).
+    pub initial_soil: Vec<Option<InitialSoil>>,
 }
 
 impl<V: Vector> Probe<V> {
@@ -131,12 +134,23 @@ impl<V: Vector> Probe<V> {
         matches!(self.kind, ProbeKind::Crater { .. } | ProbeKind::PhaseEnergy)
     }
 
-    /// Evaluate on the cache; `ctx` must hold the initial positions when
-    /// [`Probe::needs_initial_positions`].
-    pub fn sample(&self, cache: &ParticleCache<V>, set: &ProbeSet<V>, ctx: &ProbeContext<V>) -> Vec<f64> {
+    /// Evaluate probe number `index` of `set` on the cache; `ctx` must hold the initial
+    /// positions when [`Probe::needs_initial_positions`].
+    pub fn sample(
+        &self,
+        index: usize,
+        cache: &ParticleCache<V>,
+        set: &ProbeSet<V>,
+        ctx: &ProbeContext<V>,
+    ) -> Vec<f64> {
+        let initial = set.initial_soil.get(index).and_then(Option::as_ref);
         match set.kernel {
-            KernelKind::CubicSpline => self.sample_with(cache, set, ctx, CubicSpline::new(set.h, V::DIM)),
-            KernelKind::WendlandC2 => self.sample_with(cache, set, ctx, WendlandC2::new(set.h, V::DIM)),
+            KernelKind::CubicSpline => {
+                self.sample_with(cache, set, ctx, initial, CubicSpline::new(set.h, V::DIM))
+            }
+            KernelKind::WendlandC2 => {
+                self.sample_with(cache, set, ctx, initial, WendlandC2::new(set.h, V::DIM))
+            }
         }
     }
 
@@ -145,6 +159,7 @@ impl<V: Vector> Probe<V> {
         cache: &ParticleCache<V>,
         set: &ProbeSet<V>,
         ctx: &ProbeContext<V>,
+        initial: Option<&InitialSoil>,
         kernel: K,
     ) -> Vec<f64> {
         let phase = |i: usize| set.phase.get(cache.mat[i] as usize).copied().unwrap_or(ProbePhase::Other);
@@ -195,7 +210,16 @@ impl<V: Vector> Probe<V> {
                     .filter(|&i| phase(i) == ProbePhase::Soil)
                     .map(|i| SoilPoint { x: cache.pos[i], x0: ctx.x0[i], mass: cache.mass[i] })
                     .collect();
-                let m = measure_crater(&soil, x, half_width, set.dx);
+                // the stored initial surface; from the soil present when none was stored
+                let own;
+                let initial = match initial {
+                    Some(s) => s,
+                    None => {
+                        own = InitialSoil::new(soil.iter().map(|p| (p.x0, p.mass)), x, set.dx);
+                        &own
+                    }
+                };
+                let m = measure_crater_from(&soil, initial, half_width);
                 vec![m.depth, m.width, m.eroded, m.lifted]
             }
             ProbeKind::MaxSpeed => [ProbePhase::Water, ProbePhase::Soil]

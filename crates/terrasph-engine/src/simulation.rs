@@ -553,6 +553,22 @@ impl<V: Vector> Scene<V> {
                 })
                 .collect(),
             gravity: scene.gravity,
+            initial_soil: scene
+                .probes
+                .iter()
+                .map(|p| match p.kind {
+                    ProbeKind::Crater { x, .. } => Some(crate::crater::InitialSoil::new(
+                        scene
+                            .particles
+                            .iter()
+                            .filter(|q| matches!(scene.materials[q.material].1, MaterialSpec::Soil(_)))
+                            .map(|q| (q.x, scene.body_density(q.material) * dx.powi(dim))),
+                        x,
+                        dx,
+                    )),
+                    _ => None,
+                })
+                .collect(),
         });
         for p in &scene.probes {
             if let ProbeKind::WallForce(w) = p.kind
