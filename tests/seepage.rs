@@ -83,6 +83,25 @@ fn case7_darcy_discharge_equals_k_i_for_two_permeabilities() {
     }
 }
 
+#[test]
+fn held_particles_stay_put_under_either_integrator() {
+    // The hold runs after the integrator's update whichever integrator the scene chose: with
+    // the symplectic one (two stages a step) it must not run first and let the update move the
+    // skeleton by a step's worth.
+    for integrator in ["LeapFrog", "Symplectic"] {
+        let mut sim = common::build(
+            "permeameter.ron",
+            &[&format!("numerics.integrator={integrator}"), "time.end=0.005"],
+        );
+        sim.run(|_| true).unwrap();
+        let sand: Vec<_> = sim.particles().into_iter().filter(|p| p.material == MaterialId(0)).collect();
+        assert!(!sand.is_empty());
+        for p in &sand {
+            assert_eq!((p.x, p.v), (p.x0, DVec2::ZERO), "{integrator}: a held sand particle moved");
+        }
+    }
+}
+
 /// Mean vertical displacement of the free sand block after the run of `upward_seepage.ron`
 /// with a gradient `ratio` × i_c across the sand.
 fn block_rise(ratio: f64) -> (f64, f64) {

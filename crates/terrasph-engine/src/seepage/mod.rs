@@ -9,8 +9,8 @@
 //!   imposed mean pore-pressure gradient for periodic seepage cells; where the pore-pressure
 //!   spring would outrun the time step (an ill-conditioned fit) the term and its reaction are
 //!   scaled down together ([`PoreCouplingStats`] counts how often);
-//! - [`hold::hold_in_place`] in `Integrate/Update`, after the leap-frog: particles of held
-//!   bodies (a fixed soil skeleton) keep their initial position and zero velocity;
+//! - [`hold::hold_in_place`] in `Integrate/Update`, after the integrator (either): particles
+//!   of held bodies (a fixed soil skeleton) keep their initial position and zero velocity;
 //! - the drag's own step limit Δt ≤ 0.5/λ goes into the time step (`StepLimit::Drag`).
 //!
 //! Density convention: a soil material with a porosity n declares its grain density ρ_s; its
@@ -99,7 +99,10 @@ impl<V: Vector> SphPlugin<V> for HoldPlugin {
     }
     fn build(&self, _world: &mut World, schedule: &mut Schedule) {
         schedule.add_systems(
-            hold::hold_in_place::<V>.in_set(IntegrateSet::Update).after(crate::integrate::leapfrog::<V>),
+            hold::hold_in_place::<V>
+                .in_set(IntegrateSet::Update)
+                .after(crate::integrate::leapfrog::<V>)
+                .after(crate::integrator::symplectic::<V>),
         );
     }
 }
