@@ -110,9 +110,8 @@ fn case9_jet_on_dry_soil_is_stable_and_digs_deeper_with_speed() {
 fn case9_jet_on_saturated_soil_is_stable_and_digs_deeper_with_speed() {
     // In 20 ms at 25 m/s the saturated crater stays under 2 dx (0.013 m, measured 2026-12-16
     // with the scene's water cavitating at p = 0 and spray kept at rho0; 0.009 m with the Tait
-    // water's tension): the
-    // pore water resists the skeleton's compression (the reaction of the pore-pressure term,
-    // docs/physics.md), so the jet first loads the layer undrained. It deepens with speed
-    // (0.138 m at 100 m/s).
+    // water's tension): the pore water resists the skeleton's compression (the reaction of the
+    // pore-pressure term, docs/physics.md), so the jet first loads the layer undrained. It
+    // deepens with speed (0.138 m at 100 m/s).
     case9("jet_saturated.ron", &[1.0, 25.0, 100.0], 100.0);
 }

@@ -30,7 +30,12 @@ impl Tait {
     }
     /// Density below which the water has cavitated, ρ_c = ρ(p_c) \[kg/m³\] (0 without a limit).
     pub fn cavitation_density(&self) -> f64 {
-        if self.p_min == f64::NEG_INFINITY { 0.0 } else { self.density(self.p_min) }
+        if self.cavitates() { self.density(self.p_min) } else { 0.0 }
+    }
+    /// Whether the water has a cavitation pressure (p_c > −∞, [`Tait::with_cavitation`]).
+    #[inline]
+    pub fn cavitates(&self) -> bool {
+        self.p_min > f64::NEG_INFINITY
     }
     /// Density for a given pressure, the inverse of Eq. 24 \[kg/m³\]; used to start water
     /// from the hydrostatic density ρ(z) for p = ρ₀ g z (PHYSICS.md, Water).

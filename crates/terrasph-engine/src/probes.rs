@@ -5,7 +5,7 @@
 //! [`crate::crater`].
 
 use crate::cache::ParticleCache;
-use crate::crater::{InitialSoil, SoilPoint, kinetic_and_potential, measure_crater_from};
+use crate::crater::{InitialSoil, SoilPoint, kinetic_and_potential, measure_crater, measure_crater_from};
 use crate::walls::RepulsiveSegment;
 use bevy_ecs::prelude::*;
 use terrasph_core::{CubicSpline, Kernel, KernelKind, Vector, WendlandC2};
@@ -210,16 +210,11 @@ impl<V: Vector> Probe<V> {
                     .filter(|&i| phase(i) == ProbePhase::Soil)
                     .map(|i| SoilPoint { x: cache.pos[i], x0: ctx.x0[i], mass: cache.mass[i] })
                     .collect();
-                // the stored initial surface; from the soil present when none was stored
-                let own;
-                let initial = match initial {
-                    Some(s) => s,
-                    None => {
-                        own = InitialSoil::new(soil.iter().map(|p| (p.x0, p.mass)), x, set.dx);
-                        &own
-                    }
+                // against the stored initial soil; from the soil present when none was stored
+                let m = match initial {
+                    Some(initial) => measure_crater_from(&soil, initial, half_width),
+                    None => measure_crater(&soil, x, half_width, set.dx),
                 };
-                let m = measure_crater_from(&soil, initial, half_width);
                 vec![m.depth, m.width, m.eroded, m.lifted]
             }
             ProbeKind::MaxSpeed => [ProbePhase::Water, ProbePhase::Soil]

@@ -341,6 +341,8 @@ impl<V: Vector> Scene<V> {
         let mut all_points: Vec<V> = Vec::with_capacity(scene.particles.len());
         let mut bundles = Vec::with_capacity(scene.particles.len());
         let mut soil_bundles = Vec::new();
+        // initial (position, mass) of every soil particle: the crater probes' reference
+        let mut soil_points: Vec<(V, f64)> = Vec::new();
         for p in &scene.particles {
             let (rho0, tait) = (scene.body_density(p.material), taits[p.material]);
             let rho = match (p.surface, tait) {
@@ -360,6 +362,7 @@ impl<V: Vector> Scene<V> {
                 b.stress = Stress(sigma.deviator());
             }
             if matches!(scene.materials[p.material].1, MaterialSpec::Soil(_)) {
+                soil_points.push((p.x, b.mass.0));
                 soil_bundles.push((b, PlasticStrain(0.0)));
             } else {
                 bundles.push(b);
@@ -557,15 +560,9 @@ impl<V: Vector> Scene<V> {
                 .probes
                 .iter()
                 .map(|p| match p.kind {
-                    ProbeKind::Crater { x, .. } => Some(crate::crater::InitialSoil::new(
-                        scene
-                            .particles
-                            .iter()
-                            .filter(|q| matches!(scene.materials[q.material].1, MaterialSpec::Soil(_)))
-                            .map(|q| (q.x, scene.body_density(q.material) * dx.powi(dim))),
-                        x,
-                        dx,
-                    )),
+                    ProbeKind::Crater { x, .. } => {
+                        Some(crate::crater::InitialSoil::new(soil_points.iter().copied(), x, dx))
+                    }
                     _ => None,
                 })
                 .collect(),

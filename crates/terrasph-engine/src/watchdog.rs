@@ -173,12 +173,7 @@ pub fn watchdog_checks<V: Vector>(
     let range = |m: &MaterialId| -> Option<(f64, f64, f64)> {
         let info = &mats[m.0 as usize];
         match info.phase.as_str() {
-            "water"
-                if water
-                    .as_ref()
-                    .and_then(|w| w.get(*m))
-                    .is_some_and(|w| w.tait.p_min > f64::NEG_INFINITY) =>
-            {
+            "water" if water.as_ref().and_then(|w| w.get(*m)).is_some_and(|w| w.tait.cavitates()) => {
                 Some((info.rho0, CAVITATED_DENSITY_RANGE.0, CAVITATED_DENSITY_RANGE.1))
             }
             "water" => Some((info.rho0, DENSITY_RANGE.0, DENSITY_RANGE.1)),

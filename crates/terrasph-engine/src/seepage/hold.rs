@@ -9,8 +9,9 @@ use terrasph_core::Vector;
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Held;
 
-/// System (`Integrate/Update`, after the integrator's update, leap-frog or symplectic): reset held particles to their initial
-/// position with zero velocity. Reads InitialPosition; writes Position, Velocity, HalfVelocity.
+/// System (`Integrate/Update`, after the integrator's update, leap-frog or symplectic): reset
+/// held particles to their initial position with zero velocity. Reads InitialPosition; writes
+/// Position, Velocity, HalfVelocity.
 pub fn hold_in_place<V: Vector>(
     mut query: Query<
         (&InitialPosition<V>, &mut Position<V>, &mut Velocity<V>, &mut HalfVelocity<V>),
