@@ -315,117 +315,55 @@ fn bad_inflows_and_outlets_are_named_with_their_path() {
     }
 }
 
-/// Case 7 with real boundaries (`permeameter_head.ron`): the mean Darcy discharge
-/// q = n (v̄_w − v̄_s) through the held slab over `window` before `end`, the two reservoir
-/// levels (highest water particle + dx/2, 2 cm from the slab) and the removed flux.
-fn permeameter(k: f64, end: f64, window: f64) -> Permeameter {
-    let mut sim = common::build(
-        "permeameter_head.ron",
-        &[&format!("materials.sand.permeability={k}"), &format!("time.end={end}")],
+/// Case 7 with real boundaries (`permeameter_head.ron`, coarse, dx = 5 mm): the mean Darcy
+/// discharge q = n (v̄_w − v̄_s) through the held slab over the last 0.1 s against k i, with i
+/// from the heads of the two reservoirs (`terrasph_validation::permeameter`, shared with the
+/// full run of `terrasph validate seepage`). Prints the gradient from the free-surface levels
+/// and from two taps inside the slab too.
+fn constant_head(k: f64) {
+    let (r, _) = terrasph_validation::permeameter::run(k, 0.005, &mut |_| {}).unwrap();
+    println!(
+        "k = {k}: q = {:.4e} m/s; reservoir heads {:.5}, {:.5} m: i = {:.4}, q/(k i) − 1 = {:+.4}; \
+         levels {:.5}, {:.5} m: i = {:.4}, {:+.4}; taps {:.5}, {:.5} m: i = {:.4}, {:+.4}; \
+         reservoir added {}, overflow removed {}",
+        r.q,
+        r.heads.0,
+        r.heads.1,
+        r.gradient(),
+        r.error(),
+        r.levels.0,
+        r.levels.1,
+        r.level_gradient(),
+        r.level_error(),
+        r.taps.0,
+        r.taps.1,
+        r.tap_gradient(),
+        r.tap_error(),
+        r.added,
+        r.removed
     );
-    let (n, dx, gamma_w) = (0.4, 0.005, 1000.0 * 9.81);
-    let water = sim.world.resource::<terrasph::engine::MaterialRegistry>().find("water").unwrap();
-    let level = |ps: &[terrasph::engine::simulation::ParticleState<DVec2>], x: f64| {
-        ps.iter()
-            .filter(|p| p.material == water && (p.x.x - x).abs() < 0.5 * dx)
-            .map(|p| p.x.y)
-            .fold(f64::NEG_INFINITY, f64::max)
-            + 0.5 * dx
-    };
-    // a piezometer tap inside the slab: mean head p/γ_w + y of the water within dx of x,
-    // between 1 and 4 cm high (away from the floor and the lid)
-    let tap = |ps: &[terrasph::engine::simulation::ParticleState<DVec2>], x: f64| {
-        let near: Vec<f64> = ps
-            .iter()
-            .filter(|p| p.material == water && (p.x.x - x).abs() < dx && p.x.y > 0.01 && p.x.y < 0.04)
-            .map(|p| p.p / gamma_w + p.x.y)
-            .collect();
-        near.iter().sum::<f64>() / near.len() as f64
-    };
-    let mut r = Permeameter::default();
-    let mut samples = 0;
-    while sim.finished().is_none() {
-        sim.step().unwrap();
-        if sim.clock().time > end - window && sim.clock().step.is_multiple_of(10) {
-            let ps = sim.particles();
-            let inside: Vec<f64> = ps
-                .iter()
-                .filter(|p| {
-                    p.material == water && p.x.x > 0.08 && p.x.x < 0.12 && p.x.y > 0.005 && p.x.y < 0.045
-                })
-                .map(|p| p.v.x)
-                .collect();
-            r.q += n * inside.iter().sum::<f64>() / inside.len() as f64; // v̄_s = 0 (held)
-            samples += 1;
-            r.h1 += level(&ps, 0.0525);
-            r.h2 += level(&ps, 0.1475);
-            r.tap1 += tap(&ps, TAPS.0);
-            r.tap2 += tap(&ps, TAPS.1);
-        }
-    }
-    let s = samples as f64;
-    for v in [&mut r.q, &mut r.h1, &mut r.h2, &mut r.tap1, &mut r.tap2] {
-        *v /= s;
-    }
-    let flows = inflows(&sim);
-    r.added = flows.reservoirs[0].emitted.particles;
-    r.removed = flows.outlets[0].removed.particles;
-    r
+    // the heads are those of the scene: 0.10 m upstream (less the outflow), 0.075 m downstream
+    assert!((r.heads.0 - 0.10).abs() < 0.005 && (r.heads.1 - 0.075).abs() < 0.005, "heads {:?}", r.heads);
+    assert!(
+        r.error().abs() < terrasph_validation::seepage::Q_TOLERANCE,
+        "k = {k}: q = {} vs k i = {}",
+        r.q,
+        k * r.gradient()
+    );
 }
 
-/// x of the two piezometer taps in the slab (0.075–0.125 m) \[m\].
-const TAPS: (f64, f64) = (0.085, 0.115);
-
-/// Time-averaged measures of a permeameter run: discharge q \[m/s\], reservoir levels and the
-/// heads at the taps \[m\], particles the reservoir added and the overflow removed.
-#[derive(Default)]
-struct Permeameter {
-    q: f64,
-    h1: f64,
-    h2: f64,
-    tap1: f64,
-    tap2: f64,
-    added: u64,
-    removed: u64,
+/// VALIDATION case 7, constant head, k = 10⁻² m/s. Measured 2026-12-16: q = 4.158·10⁻³ m/s
+/// against k i = 4.351·10⁻³ (i = 0.435 from the reservoir heads 0.0972 and 0.0754 m): −4.4 %.
+#[test]
+fn constant_head_permeameter_gives_darcy_discharge() {
+    constant_head(1e-2);
 }
 
-/// Long (43 s on the loaded 2-core machine) and a known miss at k = 10⁻²: run with
-/// `cargo test --locked --test inflow constant_head -- --ignored --nocapture`. Measured:
-/// k = 10⁻³ m/s: q = 5.016e-4 m/s against k i = 4.813e-4 (i = 0.481 from the measured levels
-/// 0.0982 / 0.0742 m): +4.2 % (pass); k = 10⁻² m/s: q = 3.768e-3 against 4.417e-3 (i = 0.442):
-/// −14.7 % (FAIL; the 0.15 s before the averaging window may not reach steady flow, not
-/// investigated). The reservoir and the overflow added/removed nothing in these windows.
+/// The same at k = 10⁻³ m/s (the slower diffusion of the head needs 0.4 s: 15 s, so ignored;
+/// `cargo test --locked --test inflow constant_head -- --ignored --nocapture`). Measured
+/// 2026-12-16: q = 4.816·10⁻⁴ m/s against k i = 4.924·10⁻⁴ (i = 0.492): −2.2 %.
 #[test]
 #[ignore]
-fn constant_head_permeameter_gives_darcy_discharge() {
-    // VALIDATION case 7: q = k i within 10 %, i = (h1 − h2)/L from the held reservoir levels,
-    // for two permeabilities a decade apart. Also printed: the gradient between two piezometer
-    // taps inside the sample (heads p/γ_w + y at x = 0.085 and 0.115 m), as a laboratory reads
-    // it. Measured 2026-12-16 at k = 10⁻³ m/s: q/(k i) = 1.042 from the levels but 1.42 from the
-    // taps (i = 0.353 inside against 0.481 overall: the head falls by 0.010 m over the first
-    // centimetre of the slab), not yet understood; at k = 10⁻² m/s q/(k i) = 0.853 from the
-    // levels (the known miss, the reason this test is ignored) and 1.093 from the taps (i =
-    // 0.345): the gradient inside the sample hardly changes with k while q grows 7.5×, so the
-    // flow may not be steady in these windows.
-    let length = 0.05;
-    for (k, end) in [(1e-3, 0.4), (1e-2, 0.25)] {
-        let r = permeameter(k, end, 0.1);
-        let i_levels = (r.h1 - r.h2) / length;
-        let i = (r.tap1 - r.tap2) / (TAPS.1 - TAPS.0);
-        println!(
-            "k = {k}: q = {:.4e} m/s; taps: heads {:.5} and {:.5} m, i = {i:.4}, k i = {:.4e}, q/(k i) = {:.4}; \
-             levels: h1 = {:.5} m, h2 = {:.5} m, i = {i_levels:.4}, q/(k i) = {:.4}; reservoir added {}, overflow removed {}",
-            r.q,
-            r.tap1,
-            r.tap2,
-            k * i,
-            r.q / (k * i),
-            r.h1,
-            r.h2,
-            r.q / (k * i_levels),
-            r.added,
-            r.removed
-        );
-        assert!((r.q / (k * i_levels) - 1.0).abs() < 0.10, "k = {k}: q = {} vs k i = {}", r.q, k * i_levels);
-    }
+fn constant_head_permeameter_gives_darcy_discharge_at_low_permeability() {
+    constant_head(1e-3);
 }

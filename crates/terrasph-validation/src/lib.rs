@@ -16,6 +16,7 @@ pub mod dam_break;
 pub mod data;
 pub mod hydrostatic;
 pub mod jet;
+pub mod permeameter;
 pub mod poiseuille;
 pub mod report;
 pub mod seepage;

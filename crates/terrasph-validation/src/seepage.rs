@@ -5,7 +5,8 @@
 //!   row, vertical effective stress σ′_v = γ′ z, γ′ = (1 − n)(ρ_s − ρ_w) g, within 10 % of its
 //!   base value (row averages over the last 0.1 s of 0.3 s);
 //! - 7, `permeameter.ron`: Darcy discharge q = n (v̄_w − v̄_s) = k i within 10 % for
-//!   k = 10⁻³ and 10⁻² m/s;
+//!   k = 10⁻³ and 10⁻² m/s; and the same with real boundaries, `permeameter_head.ron` (a
+//!   constant-head reservoir and an overflow, [`crate::permeameter`]);
 //! - 8, `upward_seepage.ron`: the upward gradient across the sand is raised in steps of
 //!   [`STEP_RATIO`] i_c from [`FIRST_RATIO`] i_c, [`STEP_TIME`] s each; the block lifts when its
 //!   mean upward speed over the second half of a step exceeds [`LIFT_SPEED`]; the critical
@@ -258,6 +259,12 @@ pub fn run(_out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, Va
         runs.push(info);
         darcys.push(d);
     }
+    let mut heads = Vec::new();
+    for k in [1e-3, 1e-2] {
+        let (h, info) = crate::permeameter::run(k, DX, progress)?;
+        runs.push(info);
+        heads.push(h);
+    }
     let (steps, info) = upward(progress)?;
     runs.push(info);
     let i_c = critical_gradient();
@@ -291,6 +298,16 @@ pub fn run(_out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, Va
             format!("{} %", sig(100.0 * d.error, 3)),
             format!("{} %", 100.0 * Q_TOLERANCE),
             Verdict::of(d.error <= Q_TOLERANCE),
+        ));
+    }
+    for h in &heads {
+        checks.push(Check::new(
+            format!("7: Darcy discharge q, constant head, k = {:e} m/s", h.k),
+            format!("k i = {} m/s, i = (H₁ − H₂)/L = {}", sig(h.k * h.gradient(), 3), sig(h.gradient(), 3)),
+            format!("{} m/s", sig(h.q, 4)),
+            format!("{} %", sig(100.0 * h.error(), 3)),
+            format!("{} %", 100.0 * Q_TOLERANCE),
+            Verdict::of(h.error().abs() <= Q_TOLERANCE),
         ));
     }
     checks.push(match measured {
@@ -345,23 +362,67 @@ pub fn run(_out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, Va
             })
             .collect(),
     };
+    let head_table = Table {
+        title: format!(
+            "Case 7, constant head: means over the last {} s; i and q/(k i) − 1 from the reservoir heads \
+             (checked), the free-surface levels and the taps at x = {} and {} m (reported)",
+            crate::permeameter::WINDOW,
+            crate::permeameter::TAPS.0,
+            crate::permeameter::TAPS.1
+        ),
+        header: [
+            "k [m/s]",
+            "q [m/s]",
+            "heads H₁, H₂ [m]",
+            "i, error",
+            "levels h₁, h₂ [m]",
+            "i, error",
+            "taps [m]",
+            "i, error",
+            "added, removed",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows: heads
+            .iter()
+            .map(|h| {
+                let pair = |a: (f64, f64)| format!("{}, {}", sig(a.0, 4), sig(a.1, 4));
+                let ie = |i: f64, e: f64| format!("{}, {} %", sig(i, 3), sig(100.0 * e, 3));
+                vec![
+                    format!("{:e}", h.k),
+                    sig(h.q, 4),
+                    pair(h.heads),
+                    ie(h.gradient(), h.error()),
+                    pair(h.levels),
+                    ie(h.level_gradient(), h.level_error()),
+                    pair(h.taps),
+                    ie(h.tap_gradient(), h.tap_error()),
+                    format!("{}, {}", h.added, h.removed),
+                ]
+            })
+            .collect(),
+    };
     let setup = format!(
         "Full resolution dx = {} mm (the coarse tests use 5 mm), E = 0.84 MPa as shipped. \
          Density convention: soil particles carry the partial density (1 − n) ρ_s, water \
          particles ρ_w; the soil's stress is the effective stress. Case 6: `saturated_column.ron` \
          (0.1 m of sand, n = 0.4, ρ_s = 2650 kg/m³, water level at the surface) to t = 0.3 s, \
          row averages over the last 0.1 s. Case 7: `permeameter.ron` (held sand, periodic \
-         seepage cell, i = 0.5) for k = 10⁻³ and 10⁻² m/s to t = 0.05 s. Case 8: \
+         seepage cell, i = 0.5) for k = 10⁻³ and 10⁻² m/s to t = 0.05 s; and \
+         `permeameter_head.ron` (held slab 0.05 m long under a lid between a reservoir held at \
+         0.10 m and an overflow at 0.075 m) to t = 0.4 and 0.25 s, means over the last 0.1 s, i \
+         from the heads p/γ_w + y of the two reservoirs. Case 8: \
          `upward_seepage.ron`, the gradient across the sand raised from {FIRST_RATIO} i_c in \
          steps of {STEP_RATIO} i_c every {STEP_TIME} s in one run until the block lifts; the \
          critical gradient is taken midway between the last step at rest and the first that lifts.",
         DX * 1000.0
     );
     let details = serde_json::json!({
-        "column": col, "darcy": darcys, "upward_steps": steps, "critical_gradient": measured, "i_c": i_c,
+        "column": col, "darcy": darcys, "constant_head": heads, "upward_steps": steps, "critical_gradient": measured, "i_c": i_c,
     });
     let mut r = CaseReport::new(Case::Seepage, setup, checks, details);
     r.tables.push(profile);
+    r.tables.push(head_table);
     r.tables.push(stepped);
     r.runs = runs;
     Ok(r)
