@@ -534,7 +534,7 @@ impl<V: Vector> Scene<V> {
             dt_drag: seepage.as_ref().map(|s| s.dt_drag),
         };
         let cache = ParticleCache::new(&config)?;
-        let particle_count = all_points.len();
+        let particle_count = next_id as usize; // bodies and wall particles (not the wall end points)
         world.insert_resource(config);
         world.insert_resource(cache);
         world.insert_resource(crate::integrator::StepStage { current: 0, count: scene.integrator.stages() });
