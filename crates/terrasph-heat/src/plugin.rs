@@ -138,6 +138,8 @@ impl<V: Vector> SphPlugin<V> for HeatPlugin<V> {
             world.entity_mut(e).insert((Temperature(t), HeatRate(0.0)));
         }
         world.insert_resource(heat);
+        // Particles born later (nozzles, reservoirs, an embedding program's spawns).
+        world.add_observer(systems::temperature_at_birth);
         // Cache columns.
         let columns = {
             let mut cache = world.resource_mut::<ParticleCache<V>>();

@@ -5,7 +5,7 @@ use crate::plugin::HeatMaterials;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use terrasph_core::{CubicSpline, Kernel, KernelKind, Vector, WendlandC2};
-use terrasph_engine::{ColumnId, ParticleCache, SimClock, SimConfig};
+use terrasph_engine::{ColumnId, MaterialId, ParticleCache, SimClock, SimConfig};
 
 /// Temperature T \[K\].
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
@@ -22,6 +22,25 @@ pub struct HeatColumns {
     pub temperature: ColumnId,
     /// dT/dt per sorted particle \[K/s\].
     pub rate: ColumnId,
+}
+
+/// Observer of every particle added after the plugin's build (a nozzle's or a reservoir's
+/// new rows, an embedding program's spawns): gives it its material's initial temperature
+/// (0 K for a material without thermal properties, as at the start) and a zero rate, unless
+/// it already has a temperature. Without it a new particle would have no `Temperature`, read
+/// as 0 K by the conduction sum. The regions of the plugin set temperatures at the start
+/// only. Reads `MaterialId` and [`HeatMaterials`]; inserts `Temperature` and `HeatRate`.
+pub fn temperature_at_birth(
+    add: On<Add<MaterialId>>,
+    heat: Res<HeatMaterials>,
+    has: Query<(&MaterialId, Has<Temperature>)>,
+    mut commands: Commands,
+) {
+    let Ok((m, has_temperature)) = has.get(add.entity) else { return };
+    if !has_temperature {
+        let t = heat.by_material.get(m.0 as usize).copied().flatten().map_or(0.0, |t| t.initial);
+        commands.entity(add.entity).insert((Temperature(t), HeatRate(0.0)));
+    }
 }
 
 /// Stage `Neighbours`, after `build_cache`: copy T into the cache column.

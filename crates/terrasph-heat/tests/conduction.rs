@@ -94,3 +94,52 @@ fn bad_parameters_name_their_path() {
         ]
     );
 }
+
+#[test]
+fn particles_born_mid_run_get_their_materials_temperature() {
+    // Water at rest in a tank at 300 K with a reservoir held 2 cm above its surface: the
+    // reservoir adds rows from the first steps. Every particle, old or new, must carry
+    // 300 K, and the uniform field must stay exactly uniform (a newborn read as 0 K would
+    // cool its neighbours).
+    use terrasph_engine::inflow::{InflowSpec, ReservoirSpec};
+    let dx = 0.01;
+    let mut scene = Scene::<DVec2>::new("heat with a reservoir", dx);
+    let water = scene.add_material("water", MaterialSpec::Water(WaterSpec::default()));
+    scene.add_box(water, DVec2::ZERO, DVec2::new(0.1, 0.05), DVec2::ZERO, true);
+    scene.repulsive_walls.push(terrasph_engine::RepulsiveWallSpec {
+        name: "tank".into(),
+        segments: vec![
+            (DVec2::new(-0.5 * dx, 0.2), DVec2::new(-0.5 * dx, -0.5 * dx)),
+            (DVec2::new(-0.5 * dx, -0.5 * dx), DVec2::new(0.1 + 0.5 * dx, -0.5 * dx)),
+            (DVec2::new(0.1 + 0.5 * dx, -0.5 * dx), DVec2::new(0.1 + 0.5 * dx, 0.2)),
+        ],
+        strength: None,
+    });
+    scene.inflows.push(InflowSpec::Reservoir(ReservoirSpec {
+        name: "top".into(),
+        material: water,
+        min: DVec2::ZERO,
+        max: DVec2::new(0.1, 0.1),
+        level: 0.07,
+    }));
+    scene.add_plugin(HeatPlugin {
+        materials: vec![(
+            "water".into(),
+            Thermal { conductivity: 1.0e3, heat_capacity: 1000.0, initial: 300.0 },
+        )],
+        regions: vec![],
+    });
+    scene.end_time = 0.02;
+    let mut sim = scene.build().unwrap();
+    sim.run(|_| true).unwrap();
+    let born =
+        sim.world.resource::<terrasph_engine::inflow::Inflows<DVec2>>().reservoirs[0].emitted.particles;
+    assert!(born > 0, "the reservoir added nothing");
+    let temps = temperatures::<DVec2>(&mut sim.world);
+    assert_eq!(temps.len(), sim.particles().len(), "{born} born, {} in the run", sim.particle_count());
+    assert_eq!(temps.len(), 50 + born as usize, "50 at the start (10 × 5), {born} born");
+    assert_eq!(sim.particle_count(), temps.len(), "the count the run reports");
+    for (id, t) in temps {
+        assert_eq!(t, 300.0, "particle {id}");
+    }
+}
