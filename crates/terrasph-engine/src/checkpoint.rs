@@ -9,7 +9,8 @@
 //! watchdog state, with inflows or outlets their state ([`InflowCheckpoint`]: the emitters'
 //! offsets, the counts, the next id, which particles are in a nozzle's buffer) and, with a
 //! Verlet skin, the positions of the last neighbour-grid build (so the resumed run keeps the
-//! same neighbour order: [`crate::skin`]). Everything else is rebuilt from the scenario, which the run's
+//! same neighbour order: [`crate::skin`]), and the per-particle values plugins registered
+//! ([`crate::checkpoint_fields`]). Everything else is rebuilt from the scenario, which the run's
 //! `scenario.ron` holds; a tag (a hash of that text) guards against resuming another scene.
 //!
 //! Format (little-endian): magic `TSPHCKPT`, format version (u32), dimensions (u32), scene
@@ -34,7 +35,7 @@ use terrasph_io::{CsvSeries, Formats, OutputDir, OutputError};
 /// First bytes of every checkpoint file.
 pub const MAGIC: [u8; 8] = *b"TSPHCKPT";
 /// Version of the layout; bumped on any change.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
 /// Why a checkpoint could not be used.
@@ -134,6 +135,9 @@ pub struct Checkpoint<V: Vector> {
     pub checkpoint_every: Option<f64>,
     /// The inflows' and outlets' state (None: the scene has none).
     pub inflow: Option<InflowCheckpoint>,
+    /// The plugins' per-particle values ([`crate::checkpoint_fields`]): (name, one value per
+    /// particle in the order of `particles`, NaN where a particle has none).
+    pub plugin_fields: Vec<(String, Vec<f64>)>,
     /// Every particle, sorted by id.
     pub particles: Vec<ParticleRecord<V>>,
     /// With a Verlet skin: each particle's position at the last build of the neighbour grid
@@ -391,6 +395,15 @@ impl<V: Vector> Checkpoint<V> {
         if let Some(f) = &self.inflow {
             w.inflow(f);
         }
+        w.u64(self.plugin_fields.len() as u64);
+        for (name, values) in &self.plugin_fields {
+            w.u64(name.len() as u64);
+            w.0.extend_from_slice(name.as_bytes());
+            w.u64(values.len() as u64);
+            for &v in values {
+                w.f64(v);
+            }
+        }
         w.u8(self.neighbour_reference.is_some() as u8);
         w.u64(self.particles.len() as u64);
         for p in &self.particles {
@@ -499,6 +512,16 @@ impl<V: Vector> Checkpoint<V> {
         let watchdog = WatchdogState { dt_first: r.opt_f64()? };
         let checkpoint_every = r.opt_f64()?;
         let inflow = if r.flag()? { Some(r.inflow()?) } else { None };
+        let n_fields = r.len(16)?;
+        let mut plugin_fields = Vec::with_capacity(n_fields);
+        for _ in 0..n_fields {
+            let len = r.len(1)?;
+            let name = String::from_utf8(r.take(len)?.to_vec())
+                .map_err(|_| "a plugin field's name is not UTF-8".to_string())?;
+            let n = r.len(8)?;
+            let values = (0..n).map(|_| r.f64()).collect::<Result<Vec<_>, _>>()?;
+            plugin_fields.push((name, values));
+        }
         let has_reference = r.flag()?;
         let n = r.u64()?;
         let per =
@@ -551,6 +574,7 @@ impl<V: Vector> Checkpoint<V> {
             watchdog,
             checkpoint_every,
             inflow,
+            plugin_fields,
             particles,
             neighbour_reference,
         })
@@ -609,6 +633,8 @@ impl<V: Vector> Simulation<V> {
             })
             .collect();
         particles.sort_unstable_by_key(|p| p.id);
+        let entities = self.entities_by_id();
+        let plugin_fields = crate::checkpoint_fields::save(&self.world, &entities);
         // The skin's reference, when it covers exactly these particles (else the resumed run
         // rebuilds at its first step, as this one would).
         let neighbour_reference = self
@@ -664,6 +690,7 @@ impl<V: Vector> Simulation<V> {
             watchdog: self.world.get_resource::<WatchdogState>().copied().unwrap_or_default(),
             checkpoint_every: None,
             inflow,
+            plugin_fields,
             particles,
             neighbour_reference,
         })
@@ -743,6 +770,8 @@ impl<V: Vector> Simulation<V> {
             p.0 = r.p;
             s.0 = r.stress;
         }
+        let entities = self.entities_by_id();
+        crate::checkpoint_fields::restore(&mut self.world, &entities, &c.plugin_fields)?;
         {
             let mut clock = self.world.resource_mut::<SimClock>();
             let k = &c.clock;
@@ -778,6 +807,14 @@ impl<V: Vector> Simulation<V> {
         self.world.insert_resource(EnergySeries { csv: None, next_sample: c.energy_last });
         *self.world.resource_mut::<RunStatus>() = RunStatus::Running;
         Ok(())
+    }
+
+    /// Every particle's entity, sorted by particle id (the order of a checkpoint's particles).
+    fn entities_by_id(&mut self) -> Vec<Entity> {
+        let mut v: Vec<(u64, Entity)> =
+            self.world.query::<(&ParticleId, Entity)>().iter(&self.world).map(|(id, e)| (id.0, e)).collect();
+        v.sort_unstable_by_key(|p| p.0);
+        v.into_iter().map(|p| p.1).collect()
     }
 
     /// With inflows or outlets: makes the particles those of `c` (despawns the ones removed

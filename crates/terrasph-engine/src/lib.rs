@@ -10,6 +10,7 @@
 pub mod app;
 pub mod cache;
 pub mod checkpoint;
+pub mod checkpoint_fields;
 pub mod components;
 pub mod config;
 pub mod crater;

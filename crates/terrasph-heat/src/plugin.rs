@@ -140,6 +140,18 @@ impl<V: Vector> SphPlugin<V> for HeatPlugin<V> {
         world.insert_resource(heat);
         // Particles born later (nozzles, reservoirs, an embedding program's spawns).
         world.add_observer(systems::temperature_at_birth);
+        // The temperature carries state across steps: into the checkpoints (the rate is
+        // recomputed every step before it is used).
+        terrasph_engine::checkpoint_fields::add_checkpoint_field(
+            world,
+            terrasph_engine::checkpoint_fields::CheckpointField {
+                name: "heat.temperature",
+                read: |world, e| world.get::<Temperature>(e).map(|t| t.0),
+                write: |world, e, t| {
+                    world.entity_mut(e).insert(Temperature(t));
+                },
+            },
+        );
         // Cache columns.
         let columns = {
             let mut cache = world.resource_mut::<ParticleCache<V>>();

@@ -143,3 +143,35 @@ fn particles_born_mid_run_get_their_materials_temperature() {
         assert_eq!(t, 300.0, "particle {id}");
     }
 }
+
+#[test]
+fn checkpoint_and_resume_keep_the_temperatures_bit_for_bit() {
+    // The bar, checkpointed after 0.2 s of conduction: a run resumed from the checkpoint's
+    // bytes ends with the same temperatures, to the bit, as the run that never stopped (the
+    // temperature is a plugin field of the checkpoint, `heat.temperature`).
+    let (mut scene, _) = bar(1.0e4);
+    scene.end_time = 0.4;
+    let mut reference = scene.clone().build().unwrap();
+    while reference.clock().time < 0.2 {
+        reference.step().unwrap();
+    }
+    let bytes = reference.checkpoint(1).unwrap().to_bytes();
+    let ckpt = terrasph_engine::Checkpoint::<DVec2>::from_bytes(&bytes).unwrap();
+    assert_eq!(ckpt.plugin_fields.len(), 1);
+    assert_eq!(ckpt.plugin_fields[0].0, "heat.temperature");
+    let mut resumed = scene.clone().build().unwrap();
+    // before the restore the resumed run has the initial temperatures
+    assert_ne!(temperatures::<DVec2>(&mut resumed.world), temperatures::<DVec2>(&mut reference.world));
+    resumed.restore(&ckpt).unwrap();
+    reference.run(|_| true).unwrap();
+    resumed.run(|_| true).unwrap();
+    let bits = |sim: &mut terrasph_engine::Simulation<DVec2>| {
+        temperatures::<DVec2>(&mut sim.world).into_iter().map(|(id, t)| (id, t.to_bits())).collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&mut reference), bits(&mut resumed));
+    // A checkpoint without the field (a scene without the plugin wrote it) is refused by name.
+    let mut bare = ckpt.clone();
+    bare.plugin_fields.clear();
+    let e = scene.build().unwrap().restore(&bare).unwrap_err();
+    assert_eq!(e, "it holds no `heat.temperature` values, which a plugin of the scene keeps");
+}
