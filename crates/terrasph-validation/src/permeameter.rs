@@ -4,9 +4,9 @@
 //! i = (H₁ − H₂)/L, within [`crate::seepage::Q_TOLERANCE`] (VALIDATION.md case 7), with H₁,
 //! H₂ the heads p/γ_w + y of the two reservoirs as measured (a piezometer in each, away from
 //! the slab and the walls; with the reservoirs at rest they are their levels). Also reported,
-//! not checked: i from the free-surface levels (the highest particle, which reads up to dx/2
-//! low where the surface row is shifted sideways), and from two piezometer taps inside the
-//! slab, as a laboratory reads it (ASTM D2434 takes i between manometer taps along the
+//! not checked: i from the free-surface levels (the highest particle; at dx = 2.5 mm and
+//! k = 10⁻² m/s the downstream one sits 2 mm below the downstream head, which the force on
+//! the tank's wall confirms; not understood), and from two piezometer taps inside the slab, as a laboratory reads it (ASTM D2434 takes i between manometer taps along the
 //! sample, away from its ends).
 //!
 //! [`HeadSampler`] holds the measures; the coarse test (`tests/inflow.rs`) and the full run of
@@ -19,6 +19,7 @@ use terrasph_engine::simulation::ParticleState;
 use terrasph_engine::{MaterialId, MaterialRegistry, Simulation};
 
 use crate::ValidationError;
+use crate::seepage::{G0, N, RHO_W};
 
 /// The slab's upstream and downstream faces \[m\].
 pub const SLAB: (f64, f64) = (0.075, 0.125);
@@ -34,10 +35,8 @@ pub const TAP_HEIGHTS: (f64, f64) = (0.01, 0.04);
 /// x ranges of the two reservoir piezometers, 2.5–5.5 cm from the slab's faces and at least
 /// 2 cm from the tank's walls \[m\].
 pub const RESERVOIRS: [(f64, f64); 2] = [(0.02, 0.05), (0.15, 0.18)];
-/// Porosity of the shipped sand.
-const N: f64 = 0.4;
-/// Unit weight of water γ_w = ρ_w · 9.81 \[N/m³\].
-const GAMMA_W: f64 = 1000.0 * 9.81;
+/// Unit weight of water γ_w = ρ_w g₀ \[N/m³\].
+const GAMMA_W: f64 = RHO_W * G0;
 
 /// Time-averaged measures of one run of `permeameter_head.ron`.
 #[derive(Clone, Debug, Default, Serialize)]

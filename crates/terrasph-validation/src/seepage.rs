@@ -26,11 +26,11 @@ use crate::{Case, RunSpec, ValidationError, sig};
 /// Spacing of the full runs \[m\].
 pub const DX: f64 = 0.0025;
 /// Standard gravity in γ_w \[m/s²\].
-const G0: f64 = 9.81;
+pub(crate) const G0: f64 = 9.81;
 /// Porosity, grain and water density of the shipped seepage scenarios.
-const N: f64 = 0.4;
+pub(crate) const N: f64 = 0.4;
 const RHO_S: f64 = 2650.0;
-const RHO_W: f64 = 1000.0;
+pub(crate) const RHO_W: f64 = 1000.0;
 /// Case 6 tolerances (fractions of the base value).
 pub const PW_TOLERANCE: f64 = 0.05;
 /// Case 6: effective stress tolerance.
