@@ -3,8 +3,8 @@
 //! particles per phase) or at 4× the particles (dx = 2.5 mm).
 //!
 //! ```text
-//! cargo run --release --example bench_jet -- --threads 2            # paper's resolution
-//! cargo run --release --example bench_jet -- --threads 2 --scale 4  # 4x the particles
+//! cargo run --release --features examples --example bench_jet -- --threads 2            # paper's resolution
+//! cargo run --release --features examples --example bench_jet -- --threads 2 --scale 4  # 4x the particles
 //! ```
 //!
 //! Options: `--scale 1|4` (default 1), `--threads N` (default 1), `--from T` simulated time

@@ -1,7 +1,7 @@
 //! Run the benchmark dam break at a chosen size and report speed and peak memory.
 //!
 //! ```text
-//! cargo run --release --example bench_run -- --particles 1000000 --steps 20 --threads 2
+//! cargo run --release --features examples --example bench_run -- --particles 1000000 --steps 20 --threads 2
 //! ```
 //!
 //! Options: `--particles N` water particles wanted (default 100 000), `--steps N` measured

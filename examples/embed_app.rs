@@ -2,7 +2,7 @@
 //! user system that reads particle components.
 //!
 //! ```text
-//! cargo run --release --example embed_app
+//! cargo run --release --features examples --example embed_app
 //! ```
 
 use bevy_app::{App, Update};

@@ -2,7 +2,7 @@
 //! own loop, next to a system of your own that reads particle components.
 //!
 //! ```text
-//! cargo run --release --example embed_world
+//! cargo run --release --features examples --example embed_world
 //! ```
 
 use bevy_ecs::prelude::*;

@@ -3,7 +3,7 @@
 //! throughput over one thread's).
 //!
 //! ```text
-//! cargo run --release --example thread_probe
+//! cargo run --release --features examples --example thread_probe
 //! ```
 //!
 //! 1. **Compute**: the same arithmetic on one thread and on two independent threads, once as

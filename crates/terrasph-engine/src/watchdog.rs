@@ -52,7 +52,7 @@ pub const WALL_CHECK_EVERY: u64 = 10;
 /// across), 4e-5 (dam break, L/dx = 20), below 1e-6 for the soil cases (column collapse,
 /// slope, cut, soil at rest, saturated column). 0.05 keeps a margin of 19 over the largest;
 /// a time step forced to 4× the CFL limit creates 0.35 of the scale within 20 steps
-/// (`tests/watchdog.rs`).
+/// (`tests/it/watchdog.rs`).
 pub const ENERGY_GAIN_LIMIT: f64 = 0.05;
 /// At most this many particle ids are listed in a message.
 const MAX_IDS: usize = 8;

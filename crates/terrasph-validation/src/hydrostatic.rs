@@ -4,7 +4,7 @@
 //! band one spacing thick with z ≥ 2h (z measured down from the fill height H), the largest
 //! speed must stay below 1 % of √(gH), the spread of the top particles of the columns below
 //! 0.5 dx, and no particle may cross a wall. The measuring functions here are shared with the
-//! coarse variant, `tests/hydrostatic.rs`.
+//! coarse variant, `tests/it/hydrostatic.rs`.
 
 use std::path::Path;
 

@@ -9,7 +9,7 @@
 //! the tank's wall confirms; not understood), and from two piezometer taps inside the slab, as a laboratory reads it (ASTM D2434 takes i between manometer taps along the
 //! sample, away from its ends).
 //!
-//! [`HeadSampler`] holds the measures; the coarse test (`tests/inflow.rs`) and the full run of
+//! [`HeadSampler`] holds the measures; the coarse test (`tests/it/inflow.rs`) and the full run of
 //! `terrasph validate seepage` ([`crate::seepage`]) share it.
 
 use glam::DVec2;

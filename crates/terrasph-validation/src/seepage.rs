@@ -1,5 +1,5 @@
 //! Cases 6, 7 and 8 (saturated soil and seepage) at full resolution, dx = 2.5 mm (the coarse
-//! variants in `tests/seepage.rs` run at 5 mm):
+//! variants in `tests/it/seepage.rs` run at 5 mm):
 //!
 //! - 6, `saturated_column.ron`: pore pressure p_w = γ_w z within 5 % of its base value at every
 //!   row, vertical effective stress σ′_v = γ′ z, γ′ = (1 − n)(ρ_s − ρ_w) g, within 10 % of its
@@ -73,7 +73,7 @@ pub struct ColumnResult {
 
 /// Row averages (y \[m\], value \[Pa\]) by initial row of height `dx` \[m\], for water (p)
 /// and soil (σ′_v = p − σ_yy), skipping the held floor (y₀ < 0); materials: 0 = sand,
-/// 1 = water (sorted by name). Shared with the coarse case 6 in `tests/seepage.rs`.
+/// 1 = water (sorted by name). Shared with the coarse case 6 in `tests/it/seepage.rs`.
 pub fn rows(sim: &mut Simulation<DVec2>, dx: f64) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
     let mut q =
         sim.world.query::<(&MaterialId, &Position<DVec2>, &InitialPosition<DVec2>, &Pressure, &Stress)>();

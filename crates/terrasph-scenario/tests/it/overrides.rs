@@ -1,8 +1,8 @@
 //! `--set PATH=VALUE` overrides.
 
-mod common;
+use crate::common;
 
-use common::*;
+use crate::common::*;
 use terrasph_scenario::*;
 
 fn set(s: &mut Scenario, o: &str) -> Result<(), String> {

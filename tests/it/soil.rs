@@ -1,7 +1,7 @@
 //! Dry soil (issue "Dry soil"): a layer at rest stays at rest, the column collapse of
 //! validation case 4 (coarse), and the schedule a soil scene gets.
 
-mod common;
+use crate::common;
 
 use terrasph::engine::MaterialId;
 

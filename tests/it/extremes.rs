@@ -1,9 +1,9 @@
 //! Stability at the extremes (issue 6): each case runs to its end with no NaN and no
 //! particle through a wall (the watchdog checks both every step), with a physical check.
 //! The heavier cases are `#[ignore]`d; run them with
-//! `cargo test --test extremes -- --ignored` (README, "Robustness").
+//! `cargo test --test it extremes:: -- --ignored` (README, "Robustness").
 
-mod common;
+use crate::common;
 
 use terrasph::engine::{EndReason, EnergyBudget, MaterialId, Simulation};
 
@@ -118,7 +118,7 @@ fn a_coarse_dam_break_with_5_particles_across_runs_to_its_end() {
 }
 
 #[test]
-#[ignore = "heavier: ~1 minute; cargo test --test extremes -- --ignored"]
+#[ignore = "heavier: ~1 minute; cargo test --test it extremes:: -- --ignored"]
 fn a_very_fine_tank_over_a_short_run() {
     // dx = 4 mm: 62 500 water particles, 200 steps' worth of simulated time.
     let mut sim = common::build("hydrostatic.ron", &["resolution.dx=0.004", "time.end=0.01"]);
@@ -142,7 +142,7 @@ fn surface(sim: &mut Simulation<glam::DVec2>, top: f64, dx: f64) -> f64 {
 }
 
 #[test]
-#[ignore = "heavier: 20 s of simulated time; cargo test --test extremes -- --ignored"]
+#[ignore = "heavier: 20 s of simulated time; cargo test --test it extremes:: -- --ignored"]
 fn still_water_stays_still_for_20_seconds_at_a_coarse_resolution() {
     let dx = 0.05;
     let mut sim = common::build("hydrostatic.ron", &["resolution.dx=0.05", "time.end=20.0"]);

@@ -2,7 +2,7 @@
 //! The measures are those of the full variant (`terrasph validate hydrostatic`), shared from
 //! `terrasph_validation::hydrostatic`.
 
-mod common;
+use crate::common;
 
 use terrasph_validation::hydrostatic::{Tank, measure};
 

@@ -2,7 +2,7 @@
 //! the instant release, a piston pushed slowly into still water (the `WallForce` probe
 //! against the hydrostatic force), determinism and checkpoint/resume with a moving wall.
 
-mod common;
+use crate::common;
 
 use glam::DVec2;
 use terrasph::engine::{Simulation, from_scenario::scene_from_scenario};
@@ -62,7 +62,7 @@ fn gated_dam_break_runs_to_its_end_under_the_rising_gate() {
 /// only from T = 1.4 (1.8417 against 1.8426). The water under the gate leaves at once with
 /// the full head while the instant release's foot accelerates from rest; whether the
 /// repulsive gate's tip (Eq. 43 pushes particles radially away from the ghost line's end)
-/// adds to the jet is not yet known. Run with `cargo test --test moving_walls -- --ignored`.
+/// adds to the jet is not yet known. Run with `cargo test --test it moving_walls:: -- --ignored`.
 #[test]
 #[ignore]
 fn gated_front_lags_the_instant_release_at_early_t() {

@@ -9,7 +9,7 @@
 //! the 1 m/s jet would need 25³ ≈ 1.6·10⁴ times longer than the 25 m/s one, since the
 //! energy flux ½ ρ v³ w grows as v³. The full case is `terrasph validate jet`.
 
-mod common;
+use crate::common;
 
 use terrasph::engine::*;
 

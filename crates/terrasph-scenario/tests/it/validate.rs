@@ -1,8 +1,8 @@
 //! One test per validation rule, each checking the path and the message.
 
-mod common;
+use crate::common;
 
-use common::*;
+use crate::common::*;
 use terrasph_scenario::*;
 
 fn water(s: &mut Scenario) -> &mut Water {

@@ -1,8 +1,8 @@
-//! The fuzzing regression corpus: every file in `tests/corpus/` (inputs the fuzzer found
+//! The fuzzing regression corpus: every file in `tests/it/corpus/` (inputs the fuzzer found
 //! crashing, once fixed, and the seeds of the campaign) goes through the fuzz case
-//! (`tests/fuzz_case/mod.rs`, the code `fuzz/` runs) without a panic.
+//! (`tests/it/fuzz_case/mod.rs`, the code `fuzz/` runs) without a panic.
 
-mod fuzz_case;
+use crate::fuzz_case;
 
 #[test]
 fn every_corpus_input_loads_without_a_panic() {

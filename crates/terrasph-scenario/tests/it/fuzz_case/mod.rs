@@ -1,5 +1,5 @@
 //! One fuzz case: the code the coverage-guided fuzzer (`fuzz/`, cargo-afl) runs on every
-//! input, shared with the regression corpus test (`tests/corpus.rs`) so a kept crasher
+//! input, shared with the regression corpus test (`tests/it/corpus.rs`) so a kept crasher
 //! replays exactly what crashed.
 //!
 //! An input is scenario text; each line that starts with `//set ` (a RON comment, so the

@@ -2,7 +2,7 @@
 //! finds every pair within 2h, results are bit-identical for 1 and 2 threads and across a
 //! checkpoint, and differ from a rebuild every step only by summation order.
 
-mod common;
+use crate::common;
 
 use glam::DVec2;
 use terrasph::engine::checkpoint::Checkpoint;

@@ -1,7 +1,7 @@
 //! Engine behaviour: conservation, determinism, the schedule a scene gets, 3D from the same
 //! source.
 
-mod common;
+use crate::common;
 
 use glam::{DVec2, DVec3};
 use terrasph::engine::*;

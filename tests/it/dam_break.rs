@@ -4,7 +4,7 @@
 //! The front must lie between the Koshizuka & Oka (1996) value and 25 % above it for
 //! 0.7 ≤ T ≤ 2.5 (SPH runs ahead of the experiment; VALIDATION.md explains why).
 
-mod common;
+use crate::common;
 
 /// Read a (T, Z) series from `validation/data/`.
 fn series(file: &str) -> Vec<(f64, f64)> {

@@ -1,7 +1,7 @@
 //! Validation case 3 (VALIDATION.md): Poiseuille flow (Morris, Fox & Zhu 1997).
 //! The steady profile u(y) = F/(2ν) y (L − y) must hold within 5 % of its maximum at every y.
 
-mod common;
+use crate::common;
 
 use terrasph::engine::MaterialId;
 

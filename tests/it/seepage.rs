@@ -1,7 +1,7 @@
 //! Saturated soil and seepage (issue 4): VALIDATION cases 6, 7 and 8 in coarse variants, the
 //! schedule a seepage scene gets, and bad input.
 
-mod common;
+use crate::common;
 
 use glam::DVec2;
 use terrasph::engine::*;

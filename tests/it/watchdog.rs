@@ -1,7 +1,7 @@
 //! The instability watchdog (issue 6): each check stops the run with a message naming the
 //! step, the time, the particle ids, the quantity, its value and the likely cause.
 
-mod common;
+use crate::common;
 
 use glam::DVec2;
 use terrasph::engine::watchdog::WatchdogState;

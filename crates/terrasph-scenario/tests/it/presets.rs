@@ -1,8 +1,8 @@
 //! Numerical presets (`numerics.preset`, `terrasph run --preset`) and the integrator knob.
 
-mod common;
+use crate::common;
 
-use common::*;
+use crate::common::*;
 use terrasph_scenario::*;
 
 fn load(text: &str, sets: &[&str]) -> Scenario {

@@ -3,7 +3,7 @@
 //! Each runs the coarse still water and dam break stably; the symplectic scheme is second
 //! order in time on the full SPH system, and bit-identical on 1 and 2 threads.
 
-mod common;
+use crate::common;
 
 use glam::DVec2;
 use terrasph_validation::hydrostatic::{Tank, measure};

@@ -1,11 +1,11 @@
 //! Property tests: nothing panics on garbage, valid data round-trips, and
 //! the lattice fill keeps its promises.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 
-use common::*;
+use crate::common::*;
 use proptest::prelude::*;
 use terrasph_scenario::*;
 

@@ -2,7 +2,7 @@
 //! birth, determinism on 1 and 2 threads and across a checkpoint, the sound speed a jet
 //! needs, and the bad-input messages. Coarse: each test runs in seconds.
 
-mod common;
+use crate::common;
 
 use glam::DVec2;
 use terrasph::engine::inflow::Inflows;
@@ -360,7 +360,7 @@ fn constant_head_permeameter_gives_darcy_discharge() {
 }
 
 /// The same at k = 10⁻³ m/s (the slower diffusion of the head needs 0.4 s: 15 s, so ignored;
-/// `cargo test --locked --test inflow constant_head -- --ignored --nocapture`). Measured
+/// `cargo test --locked --test it inflow::constant_head -- --ignored --nocapture`). Measured
 /// 2026-12-16: q = 4.816·10⁻⁴ m/s against k i = 4.924·10⁻⁴ (i = 0.492): −2.2 %.
 #[test]
 #[ignore]

@@ -2,7 +2,7 @@
 //! to T = 2.6) and the coarse column collapse (dx = 10 mm, H₀/dx = 10, to its end time of 1 s)
 //! to the end. The spacing is set after the preset, so only its knobs are exercised.
 
-mod common;
+use crate::common;
 
 use terrasph::scenario::Preset;
 

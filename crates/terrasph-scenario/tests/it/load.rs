@@ -1,9 +1,9 @@
 //! Loading files: parse errors, read errors, the shipped example, and the
 //! report of validation problems.
 
-mod common;
+use crate::common;
 
-use common::*;
+use crate::common::*;
 use terrasph_scenario::*;
 
 #[test]

@@ -1,0 +1,6 @@
+//! Integration tests of the output writers.
+//!
+//! One integration-test binary for the crate (one module per former test file): the
+//! engine is compiled and optimised once for all of them, not once per file.
+
+mod output;

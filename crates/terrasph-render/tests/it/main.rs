@@ -1,0 +1,7 @@
+//! Integration tests of the renderer.
+//!
+//! One integration-test binary for the crate (one module per former test file): the
+//! engine is compiled and optimised once for all of them, not once per file.
+
+mod plot;
+mod render;

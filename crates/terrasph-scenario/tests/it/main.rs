@@ -1,0 +1,14 @@
+//! Integration tests of the scenario loader, validation and overrides.
+//!
+//! One integration-test binary for the crate (one module per former test file): the
+//! engine is compiled and optimised once for all of them, not once per file.
+
+mod common;
+mod fuzz_case;
+mod corpus;
+mod load;
+mod overrides;
+mod presets;
+mod proptests;
+mod reference_doc;
+mod validate;

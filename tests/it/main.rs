@@ -1,0 +1,23 @@
+//! Integration tests of terrasph: physics, scenarios and embedding through the facade.
+//!
+//! One integration-test binary for the crate (one module per former test file): the
+//! engine is compiled and optimised once for all of them, not once per file.
+
+mod common;
+mod bevy_app;
+mod build_props;
+mod dam_break;
+mod embedding;
+mod engine;
+mod extremes;
+mod hydrostatic;
+mod inflow;
+mod integrators;
+mod jet;
+mod moving_walls;
+mod neighbour_skin;
+mod poiseuille;
+mod presets;
+mod seepage;
+mod soil;
+mod watchdog;
