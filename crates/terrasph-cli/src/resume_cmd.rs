@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use anyhow::Context as _;
+use terrasph_engine::checkpoint::RestoreError;
 use terrasph_engine::checkpoint::fnv1a;
 use terrasph_engine::{CheckpointDir, CheckpointError};
 
@@ -30,7 +31,7 @@ pub fn resume(args: &RunArgs, dir: &Path, verbosity: Verbosity) -> Result<(), Cl
     if ckpt.scene_tag != tag {
         return Err(CliError::bad_input(CheckpointError::Mismatch {
             path,
-            reason: format!("{} changed since it was written", scenario_path.display()),
+            reason: RestoreError::SceneChanged { scenario: scenario_path.clone() },
         }));
     }
     sim.restore(&ckpt)

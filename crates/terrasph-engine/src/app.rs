@@ -25,9 +25,9 @@
 //! assert!(matches!(app.world().resource::<PhysicsStatus>(), PhysicsStatus::Running));
 //! ```
 
-use crate::config::RunStatus;
+use crate::ground::config::RunStatus;
+use crate::ground::error::BuildError;
 use crate::scene::Scene;
-use crate::simulation::BuildError;
 use bevy_app::{App, Plugin};
 use bevy_ecs::intern::Interned;
 use bevy_ecs::prelude::*;

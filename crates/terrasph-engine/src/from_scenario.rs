@@ -4,15 +4,16 @@
 //! side away from the bodies; `Repulsive` walls get a ghost line dx/2 behind the wall line, so
 //! the first row of particles starts r₀ = dx from it (PHYSICS.md, Solid boundary).
 
-use crate::inflow::{InflowSpec, NozzleSpec, OutletSpec, ReservoirSpec};
-use crate::probes::{Probe, ProbeKind};
+use crate::ground::config::DensityMode;
+use crate::ground::error::BuildError;
+use crate::physics::inflow::{InflowSpec, NozzleSpec, OutletSpec, ReservoirSpec};
+use crate::physics::walls::geometry::{fluid_sides, wall_particles_with_normals};
+use crate::physics::water::ViscosityModel;
 use crate::scene::{
     MaterialSpec, ParticleSpec, ParticleWallSpec, RepulsiveWallSpec, Scene, SoilSpec, WallMotionSpec,
     WaterSpec,
 };
-use crate::walls::geometry::{fluid_sides, wall_particles_with_normals};
-use crate::water::ViscosityModel;
-use crate::{BuildError, DensityMode};
+use crate::services::probes::{Probe, ProbeKind};
 use glam::DVec2;
 use terrasph_core::constitutive::{
     DruckerPrager, ElasticParams, MohrCoulomb, YieldCriterion, geostatic as geostatic_stress, k0_default,
@@ -42,8 +43,8 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
     scene.gravity = v(s.gravity);
     scene.density_diffusion = s.numerics.density_diffusion;
     scene.integrator = match s.numerics.integrator {
-        sc::Integrator::LeapFrog => crate::Integrator::LeapFrog,
-        sc::Integrator::Symplectic => crate::Integrator::Symplectic,
+        sc::Integrator::LeapFrog => crate::ground::config::Integrator::LeapFrog,
+        sc::Integrator::Symplectic => crate::ground::config::Integrator::Symplectic,
     };
     scene.cfl = s.time.cfl;
     scene.neighbour_skin = s.numerics.neighbour_skin;
@@ -81,7 +82,7 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
             sc::Material::Soil(so) => {
                 let elastic = match so.bulk_modulus {
                     Some(k) => ElasticParams::from_bulk_young(k, so.youngs_modulus)
-                        .map_err(|e| BuildError::Invalid(format!("materials.{name}: {e}")))?,
+                        .map_err(|error| BuildError::Elastic { material: name.clone(), error })?,
                     None => ElasticParams::from_young_poisson(so.youngs_modulus, so.poisson_ratio),
                 };
                 let phi = so.friction_angle.to_radians();
@@ -130,11 +131,9 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
         scene.seepage.imposed_gradient = v(s.gravity) * rho_w - v(cell.hydraulic_gradient) * gamma_w;
     }
     // Bodies.
-    let up = crate::scene::up_axis(scene.gravity);
+    let up = crate::ground::config::up_axis(scene.gravity);
     for (b, body) in s.bodies.iter().enumerate() {
-        let m = *index
-            .get(&body.material)
-            .ok_or_else(|| BuildError::Invalid(format!("bodies[{b}].material: unknown material")))?;
+        let m = *index.get(&body.material).ok_or(BuildError::BodyMaterial(b))?;
         let (lo, hi) = sc::shape_bounds(&body.shape);
         let top = [(lo.0, lo.1), (hi.0, lo.1), (lo.0, hi.1), (hi.0, hi.1)]
             .into_iter()
@@ -252,9 +251,9 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
     // Inflows and outlets.
     for (i, inflow) in s.inflows.iter().enumerate() {
         let (sc::Inflow::Nozzle { material, .. } | sc::Inflow::Reservoir { material, .. }) = inflow;
-        let m = *index.get(material).ok_or_else(|| {
-            BuildError::Invalid(format!("inflows[{i}].material: unknown material `{material}`"))
-        })?;
+        let m = *index
+            .get(material)
+            .ok_or_else(|| BuildError::InflowMaterialName { inflow: i, material: material.clone() })?;
         scene.inflows.push(match inflow {
             sc::Inflow::Nozzle { name, position, direction, width, speed, start, stop, .. } => {
                 InflowSpec::Nozzle(NozzleSpec {
@@ -309,7 +308,7 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
             sc::Probe::WallForce { name, wall } => {
                 let i = *wall_index
                     .get(wall)
-                    .ok_or_else(|| BuildError::Invalid(format!("probe {name}: no wall named `{wall}`")))?;
+                    .ok_or_else(|| BuildError::ProbeWallName { probe: name.clone(), wall: wall.clone() })?;
                 (name, ProbeKind::WallForce(i))
             }
         };

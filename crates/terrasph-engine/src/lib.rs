@@ -1,58 +1,55 @@
 //! terrasph-engine: the SPH simulation on bevy_ecs.
 //!
-//! Particles are entities with one component per quantity ([`components`]); the SPH stages
-//! are system sets in a fixed order ([`sets`]); physics comes as plugins ([`plugin`],
-//! [`water`], [`walls`]). [`Scene`] describes a scene in code, [`from_scenario`] reads one
-//! from a scenario file, and [`Simulation`] drives the schedule.
+//! The engine is layered, each layer importing only from the ones below it
+//! (`tests/it/layers.rs` checks the module graph):
+//! - [`ground`]: components, materials, configuration and clock, stage sets, the particle
+//!   cache, the plugin trait, errors;
+//! - [`services`]: energy budget, watchdog, output, probes, checkpointed plugin values;
+//! - [`physics`]: the plugins (core pass, integrators, water, soil, walls, seepage, inflow);
+//! - the top: [`Scene`] (a scene in code), [`from_scenario`] (one from a scenario file),
+//!   [`build`] (scene building), [`Simulation`] (the driver), [`checkpoint`], and `app` (the
+//!   bevy `App` glue, feature `bevy_app`).
+//!
+//! The modules of the lower layers are re-exported here under their former names
+//! (`terrasph_engine::cache`, `terrasph_engine::water`, …), so the public paths stay.
 #![deny(missing_docs)]
+
+pub mod ground;
+pub mod physics;
+pub mod services;
 
 #[cfg(feature = "bevy_app")]
 pub mod app;
-pub mod cache;
+pub mod build;
 pub mod checkpoint;
-pub mod checkpoint_fields;
-pub mod components;
-pub mod config;
-pub mod crater;
-pub mod density;
-pub mod energy;
 pub mod from_scenario;
-pub mod gradients;
-pub mod inflow;
-pub mod integrate;
-pub mod integrator;
 pub mod limits;
-pub mod materials;
-pub mod output;
-pub mod output_hooks;
-pub mod pair_forces;
-pub mod plugin;
 pub mod plugin_sections;
-pub mod probes;
-pub mod profile;
 pub mod scene;
-pub mod seepage;
-pub mod sets;
 pub mod simulation;
-pub mod skin;
-pub mod soil;
-pub mod walls;
-pub mod watchdog;
-pub mod water;
+
+pub use ground::{
+    cache, components, config, error, gradients, kernel, materials, plugin, profile, sets, skin,
+};
+pub use physics::{density, inflow, integrate, integrator, pair_forces, seepage, soil, walls, water};
+pub use services::{
+    checkpoint_fields, crater, energy, energy_series, output, output_hooks, probes, watchdog,
+};
 
 pub use cache::{CacheColumns, ColumnId, ParticleCache};
 pub use checkpoint::{Checkpoint, CheckpointDir, CheckpointError};
 pub use components::*;
-pub use config::{DensityMode, RunStatus, SimClock, SimConfig};
+pub use config::{DensityMode, Integrator, RunStatus, SimClock, SimConfig, StepStage};
 pub use energy::{EnergyBudget, EnergyReport};
-pub use integrator::{Integrator, StepStage};
+pub use error::{BuildError, SimError};
 pub use materials::{MaterialInfo, MaterialRegistry};
 pub use output::OutputPlan;
-pub use plugin::{CorePlugin, SphPlugin};
+pub use physics::core_plugin::CorePlugin;
+pub use plugin::SphPlugin;
 pub use probes::{Probe, ProbeKind};
 pub use scene::{
     MaterialSpec, ParticleSpec, ParticleWallSpec, RepulsiveWallSpec, Scene, SoilSpec, UserPlugins,
     WallMotionSpec, WaterSpec,
 };
 pub use sets::{ForcesSet, IntegrateSet, SphSet, StressSet};
-pub use simulation::{BuildError, EndReason, SimError, Simulation, Summary};
+pub use simulation::{EndReason, Simulation, Summary};

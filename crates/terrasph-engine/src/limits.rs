@@ -1,7 +1,7 @@
 //! Resource limits checked before anything is allocated: a scene that would not fit in
 //! memory is refused with a clear message instead of dying in the allocator.
 
-use crate::BuildError;
+use crate::ground::error::BuildError;
 
 /// Memory per particle \[bytes\]: the 1018 B/particle measured for the whole step at 1M
 /// particles (README, benchmarks), rounded up, plus the frame being written.
@@ -20,12 +20,7 @@ pub fn available_memory() -> Option<f64> {
 pub fn check_memory(particles: f64, available: Option<f64>) -> Result<(), BuildError> {
     let need = particles * BYTES_PER_PARTICLE;
     match available {
-        Some(have) if need > have => Err(BuildError::Invalid(format!(
-            "the scene would create about {:.3e} particles, needing about {:.1} GB of memory; only {:.1} GB are available (increase resolution.dx or make the bodies smaller)",
-            particles,
-            need / 1e9,
-            have / 1e9
-        ))),
+        Some(available) if need > available => Err(BuildError::Memory { particles, need, available }),
         _ => Ok(()),
     }
 }

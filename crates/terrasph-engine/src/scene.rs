@@ -2,9 +2,9 @@
 //! it into a [`crate::Simulation`], choosing the plugins the scene needs.
 //! Scenario files are converted into a `Scene<DVec2>` by [`crate::from_scenario`].
 
-use crate::config::DensityMode;
-use crate::probes::Probe;
-use crate::water::ViscosityModel;
+use crate::ground::config::DensityMode;
+use crate::physics::water::ViscosityModel;
+use crate::services::probes::Probe;
 use terrasph_core::{KernelKind, PeriodicAxis, PrescribedMotion, Vector};
 
 /// Water material (Bui et al. 2007, section 2.2).
@@ -155,7 +155,7 @@ pub struct Scene<V: Vector> {
     /// Density diffusion δ \[-\], 0 = off.
     pub density_diffusion: f64,
     /// Time integrator.
-    pub integrator: crate::integrator::Integrator,
+    pub integrator: crate::ground::config::Integrator,
     /// Gravity \[m/s²\].
     pub gravity: V,
     /// Courant factor \[-\].
@@ -190,17 +190,17 @@ pub struct Scene<V: Vector> {
     pub wall_motions: Vec<WallMotionSpec<V>>,
     /// Saturated soil: porosity and permeability by soil material, held particles, imposed
     /// pore-pressure gradient (the seepage plugin).
-    pub seepage: crate::seepage::SeepageSpec<V>,
+    pub seepage: crate::physics::seepage::SeepageSpec<V>,
     /// Nozzles and reservoirs that add water during the run (the inflow plugin).
-    pub inflows: Vec<crate::inflow::InflowSpec<V>>,
+    pub inflows: Vec<crate::physics::inflow::InflowSpec<V>>,
     /// Outlet boxes where particles leave the run (the inflow plugin).
-    pub outlets: Vec<crate::inflow::OutletSpec<V>>,
+    pub outlets: Vec<crate::physics::inflow::OutletSpec<V>>,
     /// Plugins of the user's own, built after the built-in ones (see [`Scene::add_plugin`]).
     pub plugins: UserPlugins<V>,
 }
 
 /// Plugins added to a scene from outside the engine, in the order they were added.
-pub struct UserPlugins<V: Vector>(pub Vec<std::sync::Arc<dyn crate::SphPlugin<V>>>);
+pub struct UserPlugins<V: Vector>(pub Vec<std::sync::Arc<dyn crate::ground::plugin::SphPlugin<V>>>);
 
 impl<V: Vector> Default for UserPlugins<V> {
     fn default() -> Self {
@@ -233,7 +233,7 @@ impl<V: Vector> Scene<V> {
             kernel: KernelKind::CubicSpline,
             density: DensityMode::Continuity,
             density_diffusion: 0.0,
-            integrator: crate::integrator::Integrator::LeapFrog,
+            integrator: crate::ground::config::Integrator::LeapFrog,
             gravity: g,
             cfl: 0.25,
             neighbour_skin: 0.0,
@@ -249,7 +249,7 @@ impl<V: Vector> Scene<V> {
             repulsive_walls: Vec::new(),
             probes: Vec::new(),
             wall_motions: Vec::new(),
-            seepage: crate::seepage::SeepageSpec::default(),
+            seepage: crate::physics::seepage::SeepageSpec::default(),
             inflows: Vec::new(),
             outlets: Vec::new(),
             plugins: UserPlugins::default(),
@@ -259,7 +259,7 @@ impl<V: Vector> Scene<V> {
     /// Add a plugin of your own: [`Scene::build`] calls its `build` after the particles are
     /// spawned and the built-in plugins are in place, so it can look materials up, add
     /// components to the particles, and add systems into the stage sets.
-    pub fn add_plugin(&mut self, plugin: impl crate::SphPlugin<V> + 'static) -> &mut Self {
+    pub fn add_plugin(&mut self, plugin: impl crate::ground::plugin::SphPlugin<V> + 'static) -> &mut Self {
         self.plugins.0.push(std::sync::Arc::new(plugin));
         self
     }
@@ -333,8 +333,4 @@ impl<V: Vector> Scene<V> {
     }
 }
 
-/// Unit vector against gravity (y when there is none).
-pub fn up_axis<V: Vector>(g: V) -> V {
-    let n = g.length();
-    if n > 0.0 { -g / n } else { V::axis(1) }
-}
+pub use crate::ground::config::up_axis;

@@ -1,52 +1,19 @@
 //! The driver: a `World` with the particles and a `Schedule` with the stages, built from a
-//! [`Scene`]. Runs in a bare bevy_ecs program; the user may also drive `world` and
-//! `schedule` directly. The physics schedule uses the single-threaded executor: the
-//! parallelism is rayon inside the systems (DESIGN.md).
+//! [`crate::Scene`] ([`crate::build`]). Runs in a bare bevy_ecs program; the user may also drive
+//! `world` and `schedule` directly. The physics schedule uses the single-threaded executor: the
+//! parallelism is rayon inside the systems (ARCHITECTURE.md, "One step").
 
-use crate::cache::ParticleCache;
-use crate::components::*;
-use crate::config::{RunStatus, SimClock, SimConfig};
-use crate::materials::{MaterialInfo, MaterialRegistry};
-use crate::output::{OutputPlan, OutputState, probe_columns};
-use crate::plugin::{CorePlugin, SphPlugin, system_names};
-use crate::probes::{ProbeKind, ProbePhase, ProbeSet};
-use crate::scene::{MaterialSpec, Scene, up_axis};
-use crate::soil::{PlasticStrain, SoilMaterials, SoilParams, SoilPlugin};
-use crate::walls::{RepulsiveSegment, RepulsiveWalls, WallParticleModel, WallPlugin};
-use crate::water::{WaterMaterials, WaterParams, WaterPlugin};
+use crate::ground::components::*;
+use crate::ground::config::{RunStatus, SimClock, SimConfig};
+use crate::ground::error::SimError;
+use crate::ground::materials::MaterialRegistry;
+use crate::ground::plugin::system_names;
+use crate::services::output::{OutputPlan, OutputState, probe_columns};
+use crate::services::probes::ProbeSet;
 use bevy_ecs::prelude::*;
-use bevy_ecs::schedule::SingleThreadedExecutor;
 use serde::Serialize;
-use terrasph_core::constitutive::SoilModel;
-use terrasph_core::{
-    ArtificialViscosity, RepulsiveWall, SoundSpeedLimit, SoundSpeedRule, StepLimit, Tait, Vector,
-};
+use terrasph_core::{SoundSpeedLimit, StepLimit, Vector};
 use terrasph_io::{CsvSeries, OutputDir};
-
-/// Errors building a simulation.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum BuildError {
-    /// The scene has no particles.
-    #[error("the scene has no particles")]
-    Empty,
-    /// Inconsistent scene.
-    #[error("{0}")]
-    Invalid(String),
-    /// The domain cannot be gridded.
-    #[error("neighbour grid: {0}")]
-    Grid(#[from] terrasph_core::GridError),
-}
-
-/// Errors while running.
-#[derive(Debug, thiserror::Error)]
-pub enum SimError {
-    /// The watchdog or the output stopped the run.
-    #[error("{0}")]
-    Failed(String),
-    /// Writing output failed.
-    #[error(transparent)]
-    Output(#[from] terrasph_io::OutputError),
-}
 
 /// The parameters a run actually used, per material.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -106,8 +73,8 @@ pub struct Simulation<V: Vector> {
     pub max_steps: Option<u64>,
     /// Scene name.
     pub name: String,
-    particle_count: usize,
-    _v: std::marker::PhantomData<V>,
+    pub(crate) particle_count: usize,
+    pub(crate) _v: std::marker::PhantomData<V>,
 }
 
 impl<V: Vector> std::fmt::Debug for Simulation<V> {
@@ -117,521 +84,6 @@ impl<V: Vector> std::fmt::Debug for Simulation<V> {
             .field("particles", &self.particle_count)
             .field("plugins", &self.plugins)
             .finish()
-    }
-}
-
-fn extent_along<V: Vector>(pts: impl Iterator<Item = V> + Clone, axis: V) -> f64 {
-    let (lo, hi) =
-        pts.map(|x| x.dot(axis)).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
-    if hi >= lo { hi - lo } else { 0.0 }
-}
-
-impl<V: Vector> Scene<V> {
-    /// Build the world and the schedule. Only the plugins the scene needs are added:
-    /// water systems only with a water material, wall systems only with walls.
-    pub fn build(self) -> Result<Simulation<V>, BuildError> {
-        self.build_in(World::new())
-    }
-
-    /// [`Scene::build`] into an existing `world` (e.g. a bevy `App`'s, whose resources it
-    /// keeps): the particles are spawned and the resources inserted next to what is there.
-    pub fn build_in(self, world: World) -> Result<Simulation<V>, BuildError> {
-        let mut world = world;
-        let scene = self;
-        if scene.particles.is_empty() && scene.inflows.is_empty() {
-            return Err(BuildError::Empty);
-        }
-        if scene.particles.len() as u64 >= 1 << 36 {
-            return Err(BuildError::Invalid(format!(
-                "{} particles exceed the limit of 2^36",
-                scene.particles.len()
-            )));
-        }
-        let dim = V::DIM as i32;
-        let dx = scene.dx;
-        let h = scene.h();
-        let g = scene.gravity.length();
-        let up = up_axis(scene.gravity);
-        let mut registry = MaterialRegistry::default();
-        let mut water = WaterMaterials::default();
-        let mut soil = SoilMaterials::default();
-        let mut reports = Vec::new();
-        let mut taits: Vec<Option<Tait>> = Vec::new();
-        // Deepest water over all water bodies, for the sound speed rule and wall strength.
-        let water_pts = || {
-            scene
-                .particles
-                .iter()
-                .filter(|p| matches!(scene.materials[p.material].1, MaterialSpec::Water(_)))
-                .map(|p| p.x)
-        };
-        let depth = if g > 0.0 { extent_along(water_pts(), up) + dx } else { 0.0 };
-        let mut max_typical: f64 = 0.0;
-        let jet_speed = crate::inflow::build::jet_speeds(&scene);
-        for (m, (name, spec)) in scene.materials.iter().enumerate() {
-            match spec {
-                MaterialSpec::Water(w) => {
-                    let pts = || scene.particles.iter().filter(|p| p.material == m).map(|p| p.x);
-                    let length = (0..V::DIM)
-                        .map(|a| extent_along(pts(), V::axis(a)) + dx)
-                        .fold(f64::INFINITY, f64::min);
-                    let mat_depth = if g > 0.0 { extent_along(pts(), up) + dx } else { 0.0 };
-                    let nu = w.viscosity / w.density;
-                    // A jet's largest speed (nozzle speed and free fall below the exit) is a
-                    // typical speed of the flow: c₀ ≥ 10 V_max (PHYSICS.md, Eq. 25).
-                    let jet = jet_speed[m];
-                    let typical = match (w.typical_speed, jet) {
-                        (Some(a), Some(b)) => Some(a.max(b)),
-                        (a, b) => a.or(b),
-                    };
-                    let (c0, from) = match w.sound_speed {
-                        Some(c) => {
-                            if let Some(vj) = jet
-                                && c < 10.0 * vj
-                            {
-                                tracing::warn!(
-                                    "materials.{name}.sound_speed: the fixed sound speed {c} m/s is below 10 x the jet's largest speed {vj:.4} m/s (density may vary by more than 1 %); `Auto` gives {:.4} m/s",
-                                    10.0 * vj
-                                );
-                            }
-                            (c, None)
-                        }
-                        None => {
-                            let rule = SoundSpeedRule {
-                                typical_speed: typical,
-                                depth: mat_depth,
-                                gravity: g,
-                                body_force: g,
-                                kinematic_viscosity: nu,
-                                length,
-                            };
-                            let (c, l) = rule.c0();
-                            (c, Some(l))
-                        }
-                    };
-                    max_typical = max_typical.max(typical.unwrap_or(0.0));
-                    let tait = Tait::from_sound_speed(w.density, c0, w.tait_gamma)
-                        .with_cavitation(w.cavitation_pressure.unwrap_or(f64::NEG_INFINITY));
-                    registry.add(MaterialInfo {
-                        name: name.clone(),
-                        phase: "water".into(),
-                        rho0: w.density,
-                        c0,
-                        viscosity: ArtificialViscosity { alpha: w.alpha, beta: w.beta },
-                        nu,
-                        group: 0,
-                        boundary: false,
-                    });
-                    water.by_material.push(Some(WaterParams {
-                        tait,
-                        mu: w.viscosity,
-                        model: w.viscosity_model,
-                    }));
-                    taits.push(Some(tait));
-                    reports.push(MaterialReport {
-                        name: name.clone(),
-                        phase: "water".into(),
-                        rho0: w.density,
-                        c0,
-                        b: Some(tait.b),
-                        c0_from: from,
-                        alpha: w.alpha,
-                        beta: w.beta,
-                        viscosity: Some(w.viscosity),
-                        bulk_modulus: None,
-                        shear_modulus: None,
-                        poisson_ratio: None,
-                    });
-                }
-                MaterialSpec::Soil(sp) => {
-                    // seepage soil declares its grain density and carries (1 − n) ρ_s
-                    let rho_s = scene.body_density(m);
-                    let c_s = sp.elastic.p_wave_speed(rho_s);
-                    registry.add(MaterialInfo {
-                        name: name.clone(),
-                        phase: "soil".into(),
-                        rho0: rho_s,
-                        c0: c_s,
-                        viscosity: ArtificialViscosity { alpha: sp.alpha, beta: sp.beta },
-                        nu: 0.0,
-                        group: 1,
-                        boundary: false,
-                    });
-                    water.by_material.push(None);
-                    soil.by_material.push(Some(SoilParams {
-                        model: SoilModel { elastic: sp.elastic, yield_criterion: sp.yield_criterion },
-                        rho0: rho_s,
-                        sound_speed: c_s,
-                        artificial_stress: sp.artificial_stress,
-                    }));
-                    taits.push(None);
-                    reports.push(MaterialReport {
-                        name: name.clone(),
-                        phase: "soil".into(),
-                        rho0: rho_s,
-                        c0: c_s,
-                        b: None,
-                        c0_from: None,
-                        alpha: sp.alpha,
-                        beta: sp.beta,
-                        viscosity: None,
-                        bulk_modulus: Some(sp.elastic.bulk),
-                        shear_modulus: Some(sp.elastic.shear),
-                        poisson_ratio: Some(sp.elastic.implied_poisson()),
-                    });
-                }
-            }
-        }
-        let reference = water.reference();
-        let seepage = crate::seepage::build::check(&scene)?;
-        // Wall material: mirrors the first water material, else the first soil material.
-        let wall_material = if scene.particle_walls.is_empty() {
-            None
-        } else {
-            let Some(mirror) = water
-                .by_material
-                .iter()
-                .position(|w| w.is_some())
-                .or_else(|| soil.by_material.iter().position(|s| s.is_some()))
-            else {
-                return Err(BuildError::Invalid(
-                    "wall particles need a water or soil material to mirror".into(),
-                ));
-            };
-            let fluid = registry.get(crate::MaterialId(mirror as u16)).clone();
-            let no_slip = scene.particle_walls.iter().all(|w| w.no_slip);
-            if scene.particle_walls.iter().any(|w| w.no_slip != no_slip) {
-                return Err(BuildError::Invalid("all particle walls of a scene must share no_slip".into()));
-            }
-            let mut normal_by_id = vec![None; scene.particles.len()];
-            let mut friction_by_id = vec![f64::INFINITY; scene.particles.len()];
-            for w in &scene.particle_walls {
-                if w.normals.len() == w.points.len() {
-                    normal_by_id.extend(w.normals.iter().map(|n| Some(*n)));
-                } else {
-                    normal_by_id.extend(std::iter::repeat_n(None, w.points.len()));
-                }
-                let tan = w.friction_angle.map_or(f64::INFINITY, f64::tan);
-                friction_by_id.extend(std::iter::repeat_n(tan, w.points.len()));
-            }
-            world.insert_resource(WallParticleModel {
-                tait: reference.map(|r| r.tait),
-                rho0: fluid.rho0,
-                c0: fluid.c0,
-                no_slip,
-                normal_by_id,
-                friction_by_id,
-                dx,
-            });
-            water.by_material.push(None);
-            soil.by_material.push(None);
-            Some(registry.add(MaterialInfo {
-                name: "wall".into(),
-                phase: "wall".into(),
-                rho0: fluid.rho0,
-                c0: fluid.c0,
-                viscosity: fluid.viscosity,
-                nu: 0.0,
-                group: u8::MAX,
-                boundary: true,
-            }))
-        };
-        // Spawn: bodies first, then walls; ids in that order.
-        let mut next_id: u64 = 0;
-        let mut all_points: Vec<V> = Vec::with_capacity(scene.particles.len());
-        let mut bundles = Vec::with_capacity(scene.particles.len());
-        let mut soil_bundles = Vec::new();
-        // initial (position, mass) of every soil particle: the crater probes' reference
-        let mut soil_points: Vec<(V, f64)> = Vec::new();
-        for p in &scene.particles {
-            let (rho0, tait) = (scene.body_density(p.material), taits[p.material]);
-            let rho = match (p.surface, tait) {
-                (Some(top), Some(t)) => t.density(rho0 * g * (top - p.x.dot(up)).max(0.0)),
-                _ => rho0,
-            };
-            let mut b = ParticleBundle::new(
-                next_id,
-                crate::MaterialId(p.material as u16),
-                p.x,
-                p.v,
-                rho0 * dx.powi(dim),
-                rho,
-            );
-            if let Some(sigma) = p.stress {
-                b.pressure = Pressure(sigma.pressure());
-                b.stress = Stress(sigma.deviator());
-            }
-            if matches!(scene.materials[p.material].1, MaterialSpec::Soil(_)) {
-                soil_points.push((p.x, b.mass.0));
-                soil_bundles.push((b, PlasticStrain(0.0)));
-            } else {
-                bundles.push(b);
-            }
-            all_points.push(p.x);
-            next_id += 1;
-        }
-        world.spawn_batch(bundles);
-        world.spawn_batch(soil_bundles);
-        crate::seepage::build::insert_held(&mut world, &scene.seepage.held);
-        // Moving walls: motion index by wall index; the places they sweep (for the domain).
-        let n_walls = scene.particle_walls.len() + scene.repulsive_walls.len();
-        let mut motion_of_wall: Vec<Option<u16>> = vec![None; n_walls];
-        for (k, m) in scene.wall_motions.iter().enumerate() {
-            let Some(slot) = motion_of_wall.get_mut(m.wall) else {
-                return Err(BuildError::Invalid(format!(
-                    "a wall motion names wall {}, which does not exist ({n_walls} walls)",
-                    m.wall
-                )));
-            };
-            if slot.is_some() {
-                return Err(BuildError::Invalid(format!("wall {} has two motions", m.wall)));
-            }
-            *slot = Some(k as u16);
-        }
-        let key_offsets: Vec<Vec<V>> =
-            scene.wall_motions.iter().map(|m| m.motion.key_offsets(scene.end_time)).collect();
-        let mut swept: Vec<(usize, V)> = Vec::new();
-        let mut wall_of_id = vec![u16::MAX; next_id as usize];
-        if let Some(wm) = wall_material {
-            let rho0 = registry.get(wm).rho0;
-            for (wi, wall) in scene.particle_walls.iter().enumerate() {
-                let motion = motion_of_wall[wi];
-                let bundles: Vec<_> = wall
-                    .points
-                    .iter()
-                    .map(|&rest| {
-                        let (mut x, mut v) = (rest, V::ZERO);
-                        if let Some(k) = motion {
-                            let m = &scene.wall_motions[k as usize].motion;
-                            (x, v) = (rest + m.offset(0.0), m.velocity(0.0));
-                            swept.extend(key_offsets[k as usize].iter().map(|d| (wi, rest + *d)));
-                        }
-                        all_points.push(x);
-                        wall_of_id.push(wi as u16);
-                        next_id += 1;
-                        let b = ParticleBundle::new(next_id - 1, wm, x, v, rho0 * dx.powi(dim), rho0);
-                        (b, motion.map(|k| crate::walls::MovingWall { motion: k, rest }))
-                    })
-                    .collect();
-                let (fixed, moving): (Vec<_>, Vec<_>) = bundles.into_iter().partition(|b| b.1.is_none());
-                world.spawn_batch(fixed.into_iter().map(|b| b.0).collect::<Vec<_>>());
-                world.spawn_batch(
-                    moving.into_iter().filter_map(|(b, m)| m.map(|m| (b, m))).collect::<Vec<_>>(),
-                );
-            }
-        }
-        // Repulsive walls.
-        let v_typ = max_typical.max((2.0 * g * depth).sqrt());
-        let mut repulsive = RepulsiveWalls::<V>::default();
-        let mut moving_segments = Vec::new();
-        for (k, w) in scene.repulsive_walls.iter().enumerate() {
-            let strength = w.strength.unwrap_or((v_typ * v_typ).max(5.0 * g * depth)).max(1e-12);
-            let wi = scene.particle_walls.len() + k;
-            for &(rest_a, rest_b) in &w.segments {
-                if (rest_b - rest_a).length() <= 0.0 {
-                    return Err(BuildError::Invalid(format!(
-                        "repulsive wall '{}' has a zero-length segment",
-                        w.name
-                    )));
-                }
-                let (mut a, mut b) = (rest_a, rest_b);
-                if let Some(m) = motion_of_wall[wi] {
-                    let d0 = scene.wall_motions[m as usize].motion.offset(0.0);
-                    (a, b) = (rest_a + d0, rest_b + d0);
-                    moving_segments.push(crate::walls::motion::MovingSegment {
-                        segment: repulsive.segments.len(),
-                        a: rest_a,
-                        b: rest_b,
-                        motion: m,
-                    });
-                    for d in &key_offsets[m as usize] {
-                        swept.push((wi, rest_a + *d));
-                        swept.push((wi, rest_b + *d));
-                    }
-                }
-                all_points.push(a);
-                all_points.push(b);
-                repulsive.segments.push(RepulsiveSegment {
-                    a,
-                    b,
-                    spacing: 0.5 * dx,
-                    law: RepulsiveWall { strength, r0: dx },
-                    wall: scene.particle_walls.len() + k,
-                });
-            }
-        }
-        // Domain (the default one holds the nozzles' buffers too).
-        let nozzle_points = crate::inflow::build::extent(&scene);
-        let (domain_min, domain_max) = scene.domain.unwrap_or_else(|| {
-            let pts = || all_points.iter().chain(&nozzle_points).chain(swept.iter().map(|s| &s.1));
-            let lo = pts().fold(V::splat(f64::INFINITY), |a, &b| a.min_elem(b));
-            let hi = pts().fold(V::splat(f64::NEG_INFINITY), |a, &b| a.max_elem(b));
-            let margin = (hi - lo) * 0.1 + V::splat(4.0 * h);
-            let (mut lo, mut hi) = (lo - margin, hi + margin);
-            // Containers are open against gravity: leave room for splashes the height of the
-            // scene above it (they fall back); leaving the domain elsewhere stops the run.
-            if g > 0.0 {
-                let extent: f64 = (0..V::DIM).map(|a| up.get(a).abs() * (hi.get(a) - lo.get(a))).sum();
-                hi += up.max_elem(V::ZERO) * extent;
-                lo += up.min_elem(V::ZERO) * extent;
-            }
-            (lo, hi)
-        });
-        // A given domain must hold every particle at the start (wall layers reach
-        // (layers − ½)·dx behind their wall line, further at a coarse resolution).
-        if scene.domain.is_some()
-            && let Some(x) = all_points.iter().find(|x| {
-                (0..V::DIM).any(|a| {
-                    scene.periodic[a].is_none()
-                        && (x.get(a) < domain_min.get(a) || x.get(a) > domain_max.get(a))
-                })
-            })
-        {
-            return Err(BuildError::Invalid(format!(
-                "the particle at {x:?} lies outside the domain {domain_min:?} .. {domain_max:?}: enlarge `domain` (wall particles reach layers x dx behind their wall)"
-            )));
-        }
-        // A moving wall must stay inside the domain over the whole run.
-        if let Some((wi, x)) = swept.iter().find(|(_, x)| {
-            (0..V::DIM).any(|a| {
-                scene.periodic[a].is_none() && (x.get(a) < domain_min.get(a) || x.get(a) > domain_max.get(a))
-            })
-        }) {
-            let name = scene
-                .particle_walls
-                .get(*wi)
-                .map(|w| w.name.clone())
-                .or_else(|| {
-                    scene.repulsive_walls.get(wi - scene.particle_walls.len()).map(|w| w.name.clone())
-                })
-                .unwrap_or_default();
-            return Err(BuildError::Invalid(format!(
-                "the moving wall '{name}' reaches {x:?}, outside the domain {domain_min:?} .. {domain_max:?} before the end of the run: enlarge `domain` or stop the motion earlier"
-            )));
-        }
-        if !scene.wall_motions.is_empty() {
-            world.insert_resource(crate::walls::WallMotions {
-                motions: scene.wall_motions.iter().map(|m| m.motion.clone()).collect(),
-                wall_of_motion: scene.wall_motions.iter().map(|m| m.wall).collect(),
-                segments: moving_segments,
-            });
-        }
-        let config = SimConfig {
-            dx,
-            h,
-            kernel: scene.kernel,
-            density: scene.density,
-            density_diffusion: scene.density_diffusion,
-            integrator: scene.integrator,
-            gravity: scene.gravity,
-            cfl: scene.cfl,
-            neighbour_skin: scene.neighbour_skin,
-            dt_max: scene.dt_max,
-            dt_fixed: scene.dt_fixed,
-            domain_min,
-            domain_max,
-            periodic: scene.periodic,
-            dt_drag: seepage.as_ref().map(|s| s.dt_drag),
-        };
-        let cache = ParticleCache::new(&config)?;
-        let particle_count = next_id as usize; // bodies and wall particles (not the wall end points)
-        world.insert_resource(config);
-        world.insert_resource(cache);
-        world.insert_resource(crate::integrator::StepStage { current: 0, count: scene.integrator.stages() });
-        world.insert_resource(SimClock { stop_at: Some(scene.end_time), ..SimClock::default() });
-        world.insert_resource(ProbeSet {
-            probes: scene.probes.clone(),
-            wall_of_id,
-            repulsive: repulsive.segments.clone(),
-            kernel: scene.kernel,
-            h,
-            dx,
-            phase: registry
-                .entries()
-                .iter()
-                .map(|m| match (m.boundary, m.phase.as_str()) {
-                    (false, "water") => ProbePhase::Water,
-                    (false, "soil") => ProbePhase::Soil,
-                    _ => ProbePhase::Other,
-                })
-                .collect(),
-            gravity: scene.gravity,
-            initial_soil: scene
-                .probes
-                .iter()
-                .map(|p| match p.kind {
-                    ProbeKind::Crater { x, .. } => {
-                        Some(crate::crater::InitialSoil::new(soil_points.iter().copied(), x, dx))
-                    }
-                    _ => None,
-                })
-                .collect(),
-        });
-        for p in &scene.probes {
-            if let ProbeKind::WallForce(w) = p.kind
-                && w >= scene.particle_walls.len() + scene.repulsive_walls.len()
-            {
-                return Err(BuildError::Invalid(format!(
-                    "probe '{}' names wall {w}, which does not exist",
-                    p.name
-                )));
-            }
-        }
-        let inflows = crate::inflow::build::inflows(&scene, next_id)?;
-        let has_water = water.by_material.iter().any(|w| w.is_some());
-        let has_soil = soil.by_material.iter().any(|s| s.is_some());
-        let has_walls = wall_material.is_some() || !repulsive.segments.is_empty();
-        world.insert_resource(registry);
-        world.insert_resource(water);
-        world.insert_resource(soil);
-        world.insert_resource(repulsive);
-        // Plugins by what the scene holds.
-        let mut plugins: Vec<Box<dyn SphPlugin<V>>> = vec![Box::new(CorePlugin)];
-        if has_water {
-            plugins.push(Box::new(WaterPlugin));
-        }
-        if has_soil {
-            plugins.push(Box::new(SoilPlugin));
-        }
-        if has_walls {
-            plugins.push(Box::new(WallPlugin));
-        }
-        if let Some(s) = seepage {
-            world.insert_resource(s.materials);
-            plugins.push(Box::new(crate::seepage::SeepagePlugin));
-        }
-        if !scene.seepage.held.is_empty() {
-            plugins.push(Box::new(crate::seepage::HoldPlugin));
-        }
-        if let Some(f) = inflows {
-            world.insert_resource(f);
-            plugins.push(Box::new(crate::inflow::InflowPlugin));
-        }
-        let mut schedule = Schedule::default();
-        schedule.set_executor(SingleThreadedExecutor::default());
-        for p in &plugins {
-            p.build(&mut world, &mut schedule);
-        }
-        for p in &scene.plugins.0 {
-            p.build(&mut world, &mut schedule);
-        }
-        crate::energy::init_budget::<V>(&mut world);
-        schedule.initialize(&mut world).map_err(|e| BuildError::Invalid(format!("schedule: {e}")))?;
-        Ok(Simulation {
-            world,
-            schedule,
-            plugins: plugins
-                .iter()
-                .map(|p| p.name())
-                .chain(scene.plugins.0.iter().map(|p| p.name()))
-                .collect(),
-            materials: reports,
-            end_time: scene.end_time,
-            max_steps: scene.max_steps,
-            name: scene.name,
-            particle_count,
-            _v: std::marker::PhantomData,
-        })
     }
 }
 
@@ -677,22 +129,22 @@ pub struct Summary {
     /// Wall time per stage \[s\], from the stage markers.
     pub stage_seconds: Vec<(&'static str, f64)>,
     /// The energy budget at the end (`energy.csv` has its time series).
-    pub energy: crate::energy::EnergyReport,
+    pub energy: crate::services::energy::EnergyReport,
     /// Particles and mass emitted by each inflow and removed by each outlet
     /// (`inflow_outflow.csv` has their time series); absent without inflows and outlets.
     #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub flows: Vec<crate::inflow::FlowReport>,
+    pub flows: Vec<crate::physics::inflow::FlowReport>,
     /// How often the seepage plugin's stability limiter scaled the pore-pressure term down
     /// (docs/physics.md, Fix (stability of the pore-pressure term)); absent without seepage.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub pore_coupling: Option<crate::seepage::PoreCouplingStats>,
+    pub pore_coupling: Option<crate::physics::seepage::PoreCouplingStats>,
 }
 
 impl<V: Vector> Simulation<V> {
     /// Number of particles (walls included) now: those built plus those the inflows emitted
     /// minus those the outlets removed.
     pub fn particle_count(&self) -> usize {
-        match self.world.get_resource::<crate::inflow::Inflows<V>>() {
+        match self.world.get_resource::<crate::physics::inflow::Inflows<V>>() {
             Some(f) => (self.particle_count as u64 + f.emitted_particles() - f.removed_particles()) as usize,
             None => self.particle_count,
         }
@@ -724,11 +176,11 @@ impl<V: Vector> Simulation<V> {
             s.next_probe = 0.0;
         }
         // Frame 0 from the initial state; the energy series' first row.
-        crate::output::write_frame_now::<V>(&mut self.world)?;
+        crate::services::output::write_frame_now::<V>(&mut self.world)?;
         let root = self.world.resource::<OutputState>().dir.as_ref().map(|d| d.path().to_path_buf());
         if let Some(root) = root {
-            crate::energy::attach_energy_series::<V>(&mut self.world, &root)?;
-            crate::inflow::series::attach_flow_series::<V>(&mut self.world, &root)?;
+            crate::services::energy_series::attach_energy_series::<V>(&mut self.world, &root)?;
+            crate::physics::inflow::series::attach_flow_series::<V>(&mut self.world, &root)?;
         }
         let mut s = self.world.resource_mut::<OutputState>();
         s.next_frame = plan.every;
@@ -751,7 +203,7 @@ impl<V: Vector> Simulation<V> {
         // One schedule run per evaluation of the integrator (leap-frog 1, symplectic 2).
         let stages = self.world.resource::<SimConfig<V>>().integrator.stages();
         for k in 0..stages {
-            self.world.resource_mut::<crate::integrator::StepStage>().current = k;
+            self.world.resource_mut::<crate::ground::config::StepStage>().current = k;
             self.schedule.run(&mut self.world);
             if let RunStatus::Failed(msg) = self.world.resource::<RunStatus>() {
                 return Err(SimError::Failed(msg.clone()));
@@ -798,7 +250,7 @@ impl<V: Vector> Simulation<V> {
             s.dir.is_some() && s.plan.is_some_and(|p| s.next_frame - p.every < t - 1e-9 * p.every)
         };
         if needs_frame {
-            crate::output::write_frame_now::<V>(&mut self.world)?;
+            crate::services::output::write_frame_now::<V>(&mut self.world)?;
             let mut s = self.world.resource_mut::<OutputState>();
             let every = s.plan.map(|p| p.every).unwrap_or(f64::INFINITY);
             s.next_frame = t + every;
@@ -808,14 +260,14 @@ impl<V: Vector> Simulation<V> {
         }
         if let Some(csv) = self
             .world
-            .get_resource_mut::<crate::energy::EnergySeries>()
+            .get_resource_mut::<crate::services::energy_series::EnergySeries>()
             .and_then(|s| s.into_inner().csv.as_mut())
         {
             csv.flush()?;
         }
         if let Some(csv) = self
             .world
-            .get_resource_mut::<crate::inflow::series::FlowSeries>()
+            .get_resource_mut::<crate::physics::inflow::series::FlowSeries>()
             .and_then(|s| s.into_inner().csv.as_mut())
         {
             csv.flush()?;
@@ -848,17 +300,21 @@ impl<V: Vector> Simulation<V> {
             plugins: self.plugins.clone(),
             threads: rayon::current_num_threads(),
             frames: self.world.resource::<OutputState>().frames_written,
-            stage_seconds: self.world.resource::<crate::profile::StageTimes>().table(),
-            energy: crate::energy::EnergyReport::new(
-                &self.world.get_resource::<crate::energy::EnergyBudget>().copied().unwrap_or_default(),
+            stage_seconds: self.world.resource::<crate::ground::profile::StageTimes>().table(),
+            energy: crate::services::energy::EnergyReport::new(
+                &self
+                    .world
+                    .get_resource::<crate::services::energy::EnergyBudget>()
+                    .copied()
+                    .unwrap_or_default(),
                 V::DIM,
             ),
             flows: self
                 .world
-                .get_resource::<crate::inflow::Inflows<V>>()
-                .map(crate::inflow::series::flow_reports)
+                .get_resource::<crate::physics::inflow::Inflows<V>>()
+                .map(crate::physics::inflow::series::flow_reports)
                 .unwrap_or_default(),
-            pore_coupling: self.world.get_resource::<crate::seepage::PoreCouplingStats>().copied(),
+            pore_coupling: self.world.get_resource::<crate::physics::seepage::PoreCouplingStats>().copied(),
             units: if V::DIM == 2 {
                 "SI; 2D plane strain: mass, force and energy are per metre of thickness"
             } else {
@@ -893,7 +349,7 @@ impl<V: Vector> Simulation<V> {
         v
     }
     /// Whether material `m` is a boundary material.
-    pub fn is_boundary(&self, m: crate::MaterialId) -> bool {
+    pub fn is_boundary(&self, m: crate::ground::components::MaterialId) -> bool {
         self.world.resource::<MaterialRegistry>().get(m).boundary
     }
 }
@@ -904,7 +360,7 @@ pub struct ParticleState<V: Vector> {
     /// Particle id.
     pub id: u64,
     /// Material.
-    pub material: crate::MaterialId,
+    pub material: crate::ground::components::MaterialId,
     /// Position \[m\].
     pub x: V,
     /// Velocity \[m/s\].

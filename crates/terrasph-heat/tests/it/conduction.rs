@@ -173,5 +173,5 @@ fn checkpoint_and_resume_keep_the_temperatures_bit_for_bit() {
     let mut bare = ckpt.clone();
     bare.plugin_fields.clear();
     let e = scene.build().unwrap().restore(&bare).unwrap_err();
-    assert_eq!(e, "it holds no `heat.temperature` values, which a plugin of the scene keeps");
+    assert_eq!(e.to_string(), "it holds no `heat.temperature` values, which a plugin of the scene keeps");
 }

@@ -1,0 +1,35 @@
+//! SPH velocity gradient, shared by the Newtonian viscous stress (Bui et al. 2007, Eq. 23)
+//! and the soil strain rate and spin (Eqs. 32–33).
+
+use crate::ground::cache::ParticleCache;
+use glam::DMat3;
+use terrasph_core::{Kernel, Vector};
+
+/// ∇v at sorted particle i: Σ_j (m_j/ρ_j) v_ji ⊗ ∇_i W_ij [1/s], with v_ji = v_j − v_i taken
+/// from `vel_visc` (so wall particles contribute their no-slip mirror velocity). Column β of
+/// the result holds ∂v/∂x^β (glam is column-major: `grad.col(β)[α]` = ∂v^α/∂x^β), the
+/// convention of `terrasph_core::constitutive::jaumann`. Sums over neighbours of the same
+/// interaction group and over boundary particles (a boundary particle i sums over all).
+#[inline]
+pub fn velocity_gradient<V: Vector, K: Kernel>(cache: &ParticleCache<V>, i: usize, kernel: &K) -> DMat3 {
+    let s2 = kernel.support() * kernel.support();
+    let mi = cache.materials[cache.mat[i] as usize];
+    let xi = cache.pos[i];
+    let vi = cache.vel_visc[i];
+    let mut grad = DMat3::ZERO;
+    cache.grid.for_each_candidate(i, |j| {
+        let d = cache.grid.min_image(xi - cache.pos[j]);
+        let r2 = d.length_squared();
+        if r2 >= s2 || j == i {
+            return;
+        }
+        let mj = cache.materials[cache.mat[j] as usize];
+        if !(mj.boundary || mj.group == mi.group || mi.boundary) {
+            return;
+        }
+        let g = (d * kernel.grad_factor(r2.sqrt())).to3();
+        let vji = (cache.vel_visc[j] - vi).to3() * (cache.mass[j] / cache.rho[j]);
+        grad += DMat3::from_cols(vji * g.x, vji * g.y, vji * g.z);
+    });
+    grad
+}

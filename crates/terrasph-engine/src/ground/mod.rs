@@ -1,0 +1,18 @@
+//! The ground layer: what every other layer stands on and nothing of any plugin — the
+//! components, the material registry, configuration and clock, the stage sets, the particle
+//! cache (generic columns and the pair pass's neighbour record), the neighbour grid's skin,
+//! profiling, the plugin trait, the kernel dispatch and the errors. A module here imports only
+//! from this layer (`tests/it/layers.rs` checks it).
+
+pub mod cache;
+pub mod components;
+pub mod config;
+pub mod error;
+pub mod gradients;
+pub mod kernel;
+pub mod materials;
+pub mod plugin;
+pub mod profile;
+pub mod sets;
+pub mod skin;
+pub mod wall_segment;

@@ -1,0 +1,25 @@
+//! Plugins: how physics is added to a simulation.
+//!
+//! A plugin inserts its resources and adds its systems into the stage sets of
+//! [`crate::sets`]; it never reorders the sets. The core plugin
+//! ([`crate::physics::core_plugin::CorePlugin`]) configures the sets and the stages every scene
+//! needs. See ARCHITECTURE.md for where a new physics plugin goes.
+
+use bevy_ecs::prelude::*;
+use terrasph_core::Vector;
+
+/// A unit of physics added to a simulation.
+pub trait SphPlugin<V: Vector>: Send + Sync {
+    /// Short name, listed in `summary.json`.
+    fn name(&self) -> &'static str;
+    /// Insert resources and add systems into the stage sets.
+    fn build(&self, world: &mut World, schedule: &mut Schedule);
+}
+
+/// Names of the systems in a built schedule, in execution order (for tests and the log).
+pub fn system_names(schedule: &Schedule) -> Vec<String> {
+    match schedule.systems() {
+        Ok(it) => it.map(|(_, s)| s.name().to_string()).collect(),
+        Err(_) => Vec::new(),
+    }
+}

@@ -1,0 +1,46 @@
+//! A repulsive wall segment and its force (Bui et al. 2007, Eq. 43): plain geometry over the
+//! law of `terrasph-core/src/repulsive_wall.rs`. It lives in the ground because the walls plugin
+//! (which applies it) and the wall-force probe (which sums its reaction) both read it.
+
+use terrasph_core::{RepulsiveWall, Vector};
+
+/// One wall segment carrying ghost particles at spacing `spacing`, from `a` to `b`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RepulsiveSegment<V: Vector> {
+    /// Start \[m\].
+    pub a: V,
+    /// End \[m\].
+    pub b: V,
+    /// Ghost spacing along the segment \[m\].
+    pub spacing: f64,
+    /// Force law.
+    pub law: RepulsiveWall,
+    /// Index of the wall this segment belongs to (for the wall-force probe).
+    pub wall: usize,
+}
+
+impl<V: Vector> RepulsiveSegment<V> {
+    /// Acceleration of a particle at `x` from this segment's ghosts \[m/s²\]: Σ_k F(x − x_k)
+    /// over ghosts x_k = a + k·spacing·t̂ within r₀ (Eq. 43).
+    #[inline]
+    pub fn accel(&self, x: V) -> V {
+        let ab = self.b - self.a;
+        let len = ab.length();
+        let t_hat = ab / len;
+        let t = (x - self.a).dot(t_hat);
+        let r0 = self.law.r0;
+        if t < -r0 || t > len + r0 {
+            return V::ZERO;
+        }
+        let n_ghosts = (len / self.spacing).round() as i64;
+        let k0 = (((t - r0) / self.spacing).floor() as i64).max(0);
+        let k1 = (((t + r0) / self.spacing).ceil() as i64).min(n_ghosts);
+        let mut acc = V::ZERO;
+        for k in k0..=k1 {
+            let g = self.a + t_hat * (k as f64 * self.spacing);
+            let d = x - g;
+            acc += d * self.law.factor(d.length_squared());
+        }
+        acc
+    }
+}

@@ -1,0 +1,36 @@
+//! Density by summation, stage [`crate::SphSet::Density`] (an alternative to continuity).
+
+use crate::ground::cache::ParticleCache;
+use crate::ground::config::SimConfig;
+use crate::ground::kernel::with_kernel;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use terrasph_core::{Kernel, Vector};
+
+/// System: ρ_i = Σ_j m_j W_ij over the particle's own group and the boundary (self
+/// included) \[kg/m³\] (Monaghan 1992). Reads cache positions and masses; writes cache density
+/// of non-boundary particles.
+pub fn summation_density<V: Vector>(mut cache: ResMut<ParticleCache<V>>, config: Res<SimConfig<V>>) {
+    with_kernel!(config.kernel, config.h, V::DIM, |k| pass(&mut cache, k))
+}
+
+fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K) {
+    let ParticleCache { pos, mass, rho, materials, grid, mat, .. } = cache;
+    let (pos, mass, materials, grid, mat) = (&*pos, &*mass, &*materials, &*grid, &*mat);
+    let s2 = kernel.support() * kernel.support();
+    rho.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
+        let mi = materials[mat[i] as usize];
+        if mi.boundary {
+            return;
+        }
+        let mut sum = 0.0;
+        grid.for_each_candidate(i, |j| {
+            let r2 = grid.min_image(pos[i] - pos[j]).length_squared();
+            let mj = materials[mat[j] as usize];
+            if r2 < s2 && (mj.boundary || mj.group == mi.group) {
+                sum += mass[j] * kernel.w(r2.sqrt());
+            }
+        });
+        *out = sum;
+    });
+}

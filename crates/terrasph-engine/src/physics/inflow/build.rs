@@ -1,0 +1,92 @@
+//! From the scene's `inflows` and `outlets` to the [`Inflows`] resource (called from
+//! [`crate::Scene::build`]).
+
+use super::{InflowSpec, Inflows, Nozzle, Outlet, Reservoir};
+use crate::ground::components::MaterialId;
+use crate::ground::error::BuildError;
+use crate::scene::{MaterialSpec, Scene, up_axis};
+use terrasph_core::Vector;
+
+/// Height of the lowest particle or wall point of the scene along "up" \[m\].
+fn lowest<V: Vector>(scene: &Scene<V>) -> f64 {
+    let up = up_axis(scene.gravity);
+    scene
+        .particles
+        .iter()
+        .map(|p| p.x)
+        .chain(scene.particle_walls.iter().flat_map(|w| w.points.iter().copied()))
+        .chain(scene.repulsive_walls.iter().flat_map(|w| w.segments.iter().flat_map(|s| [s.0, s.1])))
+        .map(|x| x.dot(up))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Per material: the largest speed a jet of it reaches, √(V² + 2 g Δz) with Δz the fall from
+/// the nozzle's exit to the lowest point of the scene \[m/s\] (energy conservation), or None.
+pub fn jet_speeds<V: Vector>(scene: &Scene<V>) -> Vec<Option<f64>> {
+    let up = up_axis(scene.gravity);
+    let g = scene.gravity.length();
+    let low = lowest(scene);
+    let mut v = vec![None; scene.materials.len()];
+    for i in &scene.inflows {
+        if let InflowSpec::Nozzle(n) = i
+            && n.material < v.len()
+        {
+            let fall = if low.is_finite() { (n.position.dot(up) - low).max(0.0) } else { 0.0 };
+            let vmax = (n.speed * n.speed + 2.0 * g * fall).sqrt();
+            v[n.material] = Some(v[n.material].map_or(vmax, |a: f64| a.max(vmax)));
+        }
+    }
+    v
+}
+
+/// The points a nozzle's buffer covers (they widen the default domain) \[m\].
+pub fn extent<V: Vector>(scene: &Scene<V>) -> Vec<V> {
+    let h = scene.h();
+    scene
+        .inflows
+        .iter()
+        .filter_map(|i| match i {
+            InflowSpec::Nozzle(n) => Nozzle::new(n, MaterialId(0), scene.dx, h, 1.0, 0.0).ok(),
+            InflowSpec::Reservoir(_) => None,
+        })
+        .flat_map(|n| n.extent())
+        .collect()
+}
+
+/// The [`Inflows`] resource of `scene` (None without inflows and outlets); `next_id` is the
+/// first id after the scene's particles.
+pub fn inflows<V: Vector>(scene: &Scene<V>, next_id: u64) -> Result<Option<Inflows<V>>, BuildError> {
+    if scene.inflows.is_empty() && scene.outlets.is_empty() {
+        return Ok(None);
+    }
+    let up = up_axis(scene.gravity);
+    let low = lowest(scene);
+    let water = |m: usize, name: &str| -> Result<f64, BuildError> {
+        match scene.materials.get(m) {
+            Some((_, MaterialSpec::Water(w))) => Ok(w.density),
+            Some((mat, MaterialSpec::Soil(_))) => {
+                Err(BuildError::InflowSoil { inflow: name.to_string(), material: mat.clone() })
+            }
+            None => Err(BuildError::InflowMaterial { inflow: name.to_string(), material: m }),
+        }
+    };
+    let mut f =
+        Inflows { nozzles: Vec::new(), reservoirs: Vec::new(), outlets: Vec::new(), next_id, dx: scene.dx };
+    for i in &scene.inflows {
+        match i {
+            InflowSpec::Nozzle(n) => {
+                let rho0 = water(n.material, &n.name)?;
+                let fall = if low.is_finite() { (n.position.dot(up) - low).max(0.0) } else { 0.0 };
+                let nozzle = Nozzle::new(n, MaterialId(n.material as u16), scene.dx, scene.h(), rho0, fall)?;
+                f.nozzles.push(nozzle);
+            }
+            InflowSpec::Reservoir(r) => {
+                let rho0 = water(r.material, &r.name)?;
+                let res = Reservoir::new(r, MaterialId(r.material as u16), scene.dx, rho0)?;
+                f.reservoirs.push(res);
+            }
+        }
+    }
+    f.outlets = scene.outlets.iter().map(Outlet::new).collect();
+    Ok(Some(f))
+}

@@ -1,0 +1,86 @@
+//! What [`crate::Scene::build`] needs from the seepage plugin: checks, resources, held particles.
+
+use super::{Held, SeepageMaterials, SeepageSoil};
+use crate::ground::components::ParticleId;
+use crate::ground::error::BuildError;
+use crate::scene::{MaterialSpec, Scene};
+use bevy_ecs::prelude::*;
+use terrasph_core::Vector;
+
+/// The seepage resources of a scene that needs the plugin.
+#[derive(Debug)]
+pub struct SeepageSetup<V: Vector> {
+    /// The resource the coupling pass reads.
+    pub materials: SeepageMaterials<V>,
+    /// The drag's step limit 0.5/λ \[s\], the smallest over the soil–water material pairs.
+    pub dt_drag: f64,
+}
+
+/// Check the seepage part of `scene`; `Some` when the scene has water and seepage soil (the
+/// plugin is scheduled only then). Errors: porosity outside (0, 1), non-positive
+/// permeability, seepage parameters on a material that is not soil, held particles that do
+/// not exist, and particle walls (they mirror one pressure for both phases: use repulsive walls).
+pub fn check<V: Vector>(scene: &Scene<V>) -> Result<Option<SeepageSetup<V>>, BuildError> {
+    let spec = &scene.seepage;
+    for (&m, s) in &spec.soil {
+        let name = scene.materials.get(m).map_or("?", |x| x.0.as_str());
+        if !matches!(scene.materials.get(m), Some((_, MaterialSpec::Soil(_)))) {
+            return Err(BuildError::SeepageNotSoil(name.to_string()));
+        }
+        if !(s.porosity > 0.0 && s.porosity < 1.0) {
+            return Err(BuildError::Porosity { material: name.to_string(), value: s.porosity });
+        }
+        if !(s.permeability > 0.0 && s.permeability.is_finite()) {
+            return Err(BuildError::Permeability { material: name.to_string(), value: s.permeability });
+        }
+    }
+    if let Some(&i) = spec.held.iter().find(|&&i| i >= scene.particles.len()) {
+        return Err(BuildError::HeldParticle { index: i, particles: scene.particles.len() });
+    }
+    let waters: Vec<f64> = scene
+        .materials
+        .iter()
+        .filter_map(|(_, m)| match m {
+            MaterialSpec::Water(w) => Some(w.density),
+            MaterialSpec::Soil(_) => None,
+        })
+        .collect();
+    if waters.is_empty() || spec.soil.is_empty() {
+        return Ok(None);
+    }
+    if !scene.particle_walls.is_empty() {
+        return Err(BuildError::SeepageParticleWalls);
+    }
+    let mut soil = vec![None; scene.materials.len()];
+    let mut dt_drag = f64::INFINITY;
+    for (&m, s) in &spec.soil {
+        let grain = scene.materials[m].1.density();
+        soil[m] = Some(SeepageSoil { params: *s, grain_density: grain });
+        for &rho_w in &waters {
+            dt_drag = dt_drag.min(s.drag_time_step(grain, rho_w));
+        }
+    }
+    // wall materials (added after the scene's) are neither soil nor water
+    soil.push(None);
+    let mut water: Vec<bool> =
+        scene.materials.iter().map(|(_, m)| matches!(m, MaterialSpec::Water(_))).collect();
+    water.push(false);
+    Ok(Some(SeepageSetup {
+        materials: SeepageMaterials { soil, water, imposed_gradient: spec.imposed_gradient },
+        dt_drag,
+    }))
+}
+
+/// Mark the particles with these indices (= particle ids, bodies are spawned first and in
+/// order) as [`Held`].
+pub fn insert_held(world: &mut World, held: &[usize]) {
+    if held.is_empty() {
+        return;
+    }
+    let set: std::collections::HashSet<u64> = held.iter().map(|&i| i as u64).collect();
+    let mut q = world.query::<(Entity, &ParticleId)>();
+    let entities: Vec<Entity> = q.iter(world).filter(|(_, id)| set.contains(&id.0)).map(|(e, _)| e).collect();
+    for e in entities {
+        world.entity_mut(e).insert(Held);
+    }
+}

@@ -1,0 +1,123 @@
+//! The walls plugin's watchdog check (check 3 of `services/watchdog.rs`): a particle through
+//! a wall. Particle walls: more than [`WALL_TOLERANCE`] × dx behind the wall line of its
+//! nearest wall particle, every [`WALL_CHECK_EVERY`] steps; repulsive walls: its last move
+//! crossing a segment, in the segment's frame when the wall moves (every step, 2D).
+
+use super::{RepulsiveWalls, WallMotions, WallParticleModel};
+use crate::ground::cache::ParticleCache;
+use crate::ground::config::{RunStatus, SimClock, SimConfig, StepStage};
+use crate::ground::materials::MaterialRegistry;
+use crate::services::watchdog::{
+    Checked, WALL_CHECK_EVERY, WALL_TOLERANCE, crosses, failure_context, ids_text, par_filter_map,
+};
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use terrasph_core::Vector;
+
+/// System (`Integrate/Clock`, after `watchdog_checks`, before `energy_watchdog`): the wall
+/// check. Reads the clock, the config, the materials, the cache (positions at the start of
+/// the step), the wall models and motions, the stage, ParticleId, MaterialId, Position,
+/// HalfVelocity; writes, on a failure, [`RunStatus`].
+#[allow(clippy::too_many_arguments)]
+pub fn wall_checks<V: Vector>(
+    clock: Res<SimClock>,
+    config: Res<SimConfig<V>>,
+    registry: Res<MaterialRegistry>,
+    cache: Res<ParticleCache<V>>,
+    walls: Option<Res<WallParticleModel<V>>>,
+    repulsive: Option<Res<RepulsiveWalls<V>>>,
+    motions: Option<Res<WallMotions<V>>>,
+    stage: Option<Res<StepStage>>,
+    mut status: ResMut<RunStatus>,
+    query: Checked<'_, '_, V>,
+) {
+    if *status != RunStatus::Running {
+        return;
+    }
+    let (at, limit) = failure_context(&clock);
+    let mats = registry.entries();
+    // 3a. Particle walls: behind the wall line of the nearest wall particle.
+    if let Some(model) = walls.as_ref().filter(|_| clock.step.is_multiple_of(WALL_CHECK_EVERY)) {
+        let dx = config.dx;
+        let mut through: Vec<(u64, f64)> = (0..cache.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .filter(|&i| !mats[cache.mat[i] as usize].boundary)
+            .filter_map(|i| {
+                let mut best: Option<(f64, usize)> = None;
+                cache.grid.for_each_candidate(i, |j| {
+                    if mats[cache.mat[j] as usize].boundary {
+                        let d2 = (cache.pos[j] - cache.pos[i]).length_squared();
+                        if best.is_none_or(|(b, _)| d2 < b) {
+                            best = Some((d2, j));
+                        }
+                    }
+                });
+                let (_, j) = best?;
+                let (n, depth) = model.normal_by_id.get(cache.id[j] as usize).copied().flatten()?;
+                let behind = (cache.pos[i] - cache.pos[j]).dot(n) - depth;
+                (behind < -WALL_TOLERANCE * dx).then_some((cache.id[i], behind))
+            })
+            .collect();
+        if !through.is_empty() {
+            through.sort_by_key(|b| b.0);
+            let ids: Vec<u64> = through.iter().map(|b| b.0).collect();
+            *status = RunStatus::Failed(format!(
+                "{at}: particle(s) {} went through a wall: particle {} is {:.3e} m behind the wall surface (more than {WALL_TOLERANCE} dx = {:.3e} m). Likely cause: the impact is too fast for the wall (a smaller time step, more wall layers or a finer resolution; last dt = {:.3e} s, limited by {limit})",
+                ids_text(&ids),
+                through[0].0,
+                -through[0].1,
+                WALL_TOLERANCE * dx,
+                clock.dt
+            ));
+        }
+    }
+    // 3b. Repulsive walls: the last move crossed a segment (2D).
+    if let Some(rep) = repulsive.as_ref().filter(|r| V::DIM == 2 && !r.segments.is_empty()) {
+        let dt = clock.dt;
+        let span = (0..V::DIM)
+            .map(|a| config.domain_max.get(a) - config.domain_min.get(a))
+            .fold(f64::INFINITY, f64::min);
+        let xy = |v: V| (v.get(0), v.get(1));
+        // the segments stand where the last evaluation put them; rest positions from that
+        let (t1, t_eval) = (clock.time, clock.time - stage.as_deref().map_or(1.0, |s| s.cache_lag()) * dt);
+        let motions = motions.as_deref();
+        let d_eval = |k: usize| motions.map_or(V::ZERO, |m| m.segment_offset(k, t_eval));
+        let mut crossed: Vec<(u64, usize)> = par_filter_map(&query, |id, m, x, vh, _| {
+            if mats[m.0 as usize].boundary {
+                return None;
+            }
+            let step = vh.0 * dt;
+            if step.length() > 0.5 * span {
+                return None; // a periodic wrap
+            }
+            // in the frame of a moving wall: the particle's start and end relative to the
+            // segment at the start and the end of the step
+            rep.segments
+                .iter()
+                .enumerate()
+                .position(|(k, s)| {
+                    let (d1, d0) = match motions {
+                        Some(m) => (m.segment_offset(k, t1), m.segment_offset(k, t1 - dt)),
+                        None => (V::ZERO, V::ZERO),
+                    };
+                    let (a, b) = (s.a - d_eval(k), s.b - d_eval(k));
+                    crosses(xy(x.0 - step - d0), xy(x.0 - d1), xy(a), xy(b))
+                })
+                .map(|k| (id.0, k))
+        });
+        if !crossed.is_empty() {
+            crossed.sort();
+            let ids: Vec<u64> = crossed.iter().map(|b| b.0).collect();
+            let seg = &rep.segments[crossed[0].1];
+            *status = RunStatus::Failed(format!(
+                "{at}: particle(s) {} crossed a repulsive wall (particle {} through the segment {:?}-{:?}). Likely cause: the wall strength is too low for the impact speed or the time step too large (last dt = {:.3e} s, limited by {limit})",
+                ids_text(&ids),
+                crossed[0].0,
+                seg.a,
+                seg.b,
+                clock.dt
+            ));
+        }
+    }
+}

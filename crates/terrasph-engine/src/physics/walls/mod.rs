@@ -1,0 +1,66 @@
+//! The wall plugin: solid boundaries, chosen per wall.
+//!
+//! - [`particles`]: layers of fixed wall particles that take part in the density, pressure
+//!   and viscous sums, their pressure and velocity extrapolated from the fluid next to them
+//!   (Adami, Hu & Adams 2012). Gives wall pressure and no-slip flow.
+//! - [`repulsive`]: the paper's line of repulsive ghost particles (Bui et al. 2007, Eq. 43).
+//!   Free slip.
+//! - [`motion`]: walls of either model moved by a prescribed motion (a gate, a piston).
+//! - [`checks`]: the watchdog's check that no particle went through a wall.
+
+pub mod checks;
+pub mod geometry;
+pub mod motion;
+pub mod particles;
+pub mod repulsive;
+
+use crate::ground::plugin::SphPlugin;
+use crate::ground::sets::{ForcesSet, IntegrateSet, SphSet, StressSet};
+use bevy_ecs::prelude::*;
+use terrasph_core::Vector;
+
+pub use motion::{MovingWall, WallMotions};
+pub use particles::WallParticleModel;
+pub use repulsive::{RepulsiveSegment, RepulsiveWalls};
+
+/// Adds the wall systems the scene needs: extrapolation when it has wall particles
+/// ([`WallParticleModel`] resource present), repulsion when it has repulsive segments, and the
+/// motion systems when a wall moves ([`WallMotions`] present).
+#[derive(Debug, Default)]
+pub struct WallPlugin;
+
+impl<V: Vector> SphPlugin<V> for WallPlugin {
+    fn name(&self) -> &'static str {
+        "walls"
+    }
+    fn build(&self, world: &mut World, schedule: &mut Schedule) {
+        if world.contains_resource::<WallParticleModel<V>>() {
+            schedule.add_systems(particles::extrapolate_wall_state::<V>.in_set(StressSet::Boundary));
+        }
+        if world.get_resource::<RepulsiveWalls<V>>().is_some_and(|w| !w.segments.is_empty()) {
+            schedule.add_systems(repulsive::repulsive_walls::<V>.in_set(ForcesSet::Extra));
+        }
+        use crate::physics::integrator::last_stage;
+        schedule.add_systems(
+            checks::wall_checks::<V>
+                .run_if(last_stage)
+                .in_set(IntegrateSet::Clock)
+                .after(crate::services::watchdog::watchdog_checks::<V>)
+                .before(crate::services::watchdog::energy_watchdog),
+        );
+        if world.contains_resource::<WallMotions<V>>() {
+            schedule.add_systems(
+                motion::move_walls::<V>
+                    .in_set(SphSet::Neighbours)
+                    .before(crate::ground::cache::build_cache::<V>),
+            );
+            schedule.add_systems(
+                (motion::move_walls_to_clock::<V>, motion::moving_wall_work::<V>)
+                    .run_if(last_stage)
+                    .in_set(IntegrateSet::Clock)
+                    .after(crate::physics::integrate::advance_clock)
+                    .before(crate::physics::integrate::watchdog::<V>),
+            );
+        }
+    }
+}

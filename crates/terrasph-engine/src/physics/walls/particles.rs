@@ -1,0 +1,190 @@
+//! Fixed wall particles with the boundary condition of Adami, Hu & Adams (2012).
+
+use crate::ground::cache::ParticleCache;
+use crate::ground::config::SimConfig;
+use crate::ground::kernel::with_kernel;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use terrasph_core::{Kernel, KernelKind, SymTensor, Tait, Vector};
+
+/// The fluid whose state the wall particles mirror.
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct WallParticleModel<V: Vector> {
+    /// Equation of state of the water next to the walls (None in a scene without water: the
+    /// wall density is then ρ₀ of the mirrored soil).
+    pub tait: Option<Tait>,
+    /// Reference density of the mirrored material \[kg/m³\].
+    pub rho0: f64,
+    /// Sound speed of the mirrored material \[m/s\].
+    pub c0: f64,
+    /// By particle id: tan δ of the soil–wall friction angle (∞: no cap).
+    pub friction_by_id: Vec<f64>,
+    /// Whether walls are no-slip (else free slip), for every wall particle.
+    pub no_slip: bool,
+    /// By particle id: the wall's unit normal into the fluid and the particle's depth behind
+    /// the wall surface \[m\]; `None` where unknown.
+    pub normal_by_id: Vec<Option<(V, f64)>>,
+    /// Spacing dx \[m\] (floor of the fluid distance in the no-slip mirror).
+    pub dx: f64,
+}
+
+/// Largest ratio d_w/d_f of the no-slip mirror (Morris et al. 1997 cap β at 1.5 on
+/// 1 + d_w/d_f for one particle; here it applies to the kernel-averaged fluid).
+pub const MAX_MIRROR_RATIO: f64 = 6.0;
+
+/// System (`Stress/Boundary`): for each wall particle w, from the fluid particles f around it
+/// (Adami et al. 2012, Eqs. 22, 27):
+/// p_w = (Σ_f p_f W_wf + (g − a_w)·Σ_f ρ_f x_wf W_wf) / Σ_f W_wf \[Pa\], clamped at ≥ 0 so a wall
+/// never pulls fluid; ρ_w from the fluid's Tait equation inverted \[kg/m³\]; and the velocity
+/// for viscous terms. No slip: Adami's 2 v_w − ṽ_w (Eq. 22), ṽ_w = Σ_f v_f W_wf / Σ_f W_wf,
+/// extended by the distance ratio of Morris, Fox & Zhu (1997):
+/// v_visc = v_w + (d_w / d̄_f)(v_w − ṽ_w), with d_w the wall particle's depth behind the wall
+/// surface and d̄_f the kernel-averaged distance of the fluid in front of it (exact for a
+/// linear profile; plain Adami puts every layer at 2 v_w − ṽ_w, which slips). Free slip: ṽ_w,
+/// so no shear crosses the wall. v_w is the wall particle's own velocity (cache `vel`): zero
+/// for a fixed wall, ḋ(t) for a moving one ([`super::motion`]); a_w = 0 (the prescribed
+/// motions are piecewise linear in time). Reads cache positions, velocities, densities,
+/// pressures; writes the wall particles' cache pressure, density, sound speed and
+/// `vel_visc`.
+pub fn extrapolate_wall_state<V: Vector>(
+    mut cache: ResMut<ParticleCache<V>>,
+    model: Res<WallParticleModel<V>>,
+    config: Res<SimConfig<V>>,
+) {
+    extrapolate_pass(&mut cache, &model, config.gravity, config.kernel, config.h);
+}
+
+/// The work of [`extrapolate_wall_state`] on plain data: gravity `g` \[m/s²\], smoothing
+/// length `h` \[m\].
+pub fn extrapolate_pass<V: Vector>(
+    cache: &mut ParticleCache<V>,
+    model: &WallParticleModel<V>,
+    g: V,
+    kernel: KernelKind,
+    h: f64,
+) {
+    with_kernel!(kernel, h, V::DIM, |k| pass(cache, model, g, k))
+}
+
+/// The extrapolated state of one wall particle.
+#[derive(Clone, Copy, Debug)]
+struct WallState<V: Vector> {
+    p: f64,
+    rho: f64,
+    stress: SymTensor,
+    v_visc: V,
+}
+
+fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, model: &WallParticleModel<V>, g: V, kernel: K) {
+    let s2 = kernel.support() * kernel.support();
+    let results: Vec<Option<WallState<V>>> = {
+        let cache = &*cache;
+        cache
+            .boundary
+            .par_iter()
+            .with_min_len(128)
+            .map(|&w| {
+                let w = w as usize;
+                let xw = cache.pos[w];
+                let (mut sw, mut sp, mut srx, mut sv, mut sx) = (0.0, 0.0, V::ZERO, V::ZERO, V::ZERO);
+                let mut ss = SymTensor::ZERO;
+                cache.grid.for_each_candidate(w, |f| {
+                    if cache.materials[cache.mat[f] as usize].boundary {
+                        return;
+                    }
+                    let d = cache.grid.min_image(xw - cache.pos[f]);
+                    let r2 = d.length_squared();
+                    if r2 >= s2 {
+                        return;
+                    }
+                    let wk = kernel.w(r2.sqrt());
+                    sw += wk;
+                    sp += cache.p[f] * wk;
+                    srx += d * (cache.rho[f] * wk);
+                    sv += cache.vel[f] * wk;
+                    sx += d * wk;
+                    ss += cache.stress[f] * wk;
+                });
+                if sw <= 0.0 {
+                    return None;
+                }
+                let p = ((sp + g.dot(srx)) / sw).max(0.0);
+                let v_tilde = sv / sw;
+                let normal = model.normal_by_id.get(cache.id[w] as usize).copied().flatten();
+                let ratio = match normal {
+                    Some((n, depth)) => {
+                        // centroid of the fluid weights: x_w − Σ x_wf W / Σ W
+                        let d_fluid = (-(sx / sw)).dot(n) - depth;
+                        (depth / d_fluid.max(0.25 * model.dx)).min(MAX_MIRROR_RATIO)
+                    }
+                    None => 1.0,
+                };
+                // the wall's own velocity v_w (zero for a fixed wall, ḋ(t) for a moving one)
+                let v_wall = cache.vel[w];
+                let v_visc = if model.no_slip { v_wall * (1.0 + ratio) - v_tilde * ratio } else { v_tilde };
+                // Deviatoric stress: Shepard average (the soil's shear carries into the wall),
+                // with the shear traction on the wall plane capped by the wall friction.
+                let mut stress = ss * (1.0 / sw);
+                let tan_delta =
+                    model.friction_by_id.get(cache.id[w] as usize).copied().unwrap_or(f64::INFINITY);
+                if let (Some((n, _)), true) = (normal, tan_delta.is_finite()) {
+                    stress = cap_wall_shear(stress, p, n.to3(), tan_delta);
+                }
+                let rho = model.tait.map_or(model.rho0, |t| t.density(p));
+                Some(WallState { p, rho, stress, v_visc })
+            })
+            .collect()
+    };
+    for (k, state) in results.into_iter().enumerate() {
+        let w = cache.boundary[k] as usize;
+        let st =
+            state.unwrap_or(WallState { p: 0.0, rho: model.rho0, stress: SymTensor::ZERO, v_visc: V::ZERO });
+        cache.p[w] = st.p;
+        cache.rho[w] = st.rho;
+        cache.c[w] = model.c0;
+        cache.vel_visc[w] = st.v_visc;
+        cache.stress[w] = st.stress;
+    }
+}
+
+/// Cap the shear traction of σ = −p δ + s on the plane of unit normal `n` (in the xy plane)
+/// at tan δ times the normal compression (Coulomb friction, no adhesion): with t ⊥ n,
+/// σ_nt = t·σ·n is limited to tan δ · max(−σ_nn, 0) by adding Δ (n⊗t + t⊗n) to s (trace-free).
+pub fn cap_wall_shear(s: SymTensor, p: f64, n: glam::DVec3, tan_delta: f64) -> SymTensor {
+    let t = glam::DVec3::new(-n.y, n.x, 0.0);
+    let sigma = s - SymTensor::isotropic(p);
+    let s_nt = t.dot(sigma.mul_vec3(n));
+    let s_nn = n.dot(sigma.mul_vec3(n));
+    let limit = tan_delta * (-s_nn).max(0.0);
+    if s_nt.abs() <= limit {
+        return s;
+    }
+    let delta = s_nt.signum() * limit - s_nt;
+    let nt = SymTensor {
+        xx: 2.0 * n.x * t.x,
+        yy: 2.0 * n.y * t.y,
+        zz: 0.0,
+        xy: n.x * t.y + n.y * t.x,
+        yz: 0.0,
+        xz: 0.0,
+    };
+    s + nt * delta
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wall_shear_is_capped_by_friction() {
+        // floor (normal +y): σ_yy = −10 kPa, σ_xy = 8 kPa; tan δ = 0.5 allows 5 kPa
+        let s = SymTensor { xx: 0.0, yy: -2000.0, zz: 2000.0, xy: 8000.0, ..SymTensor::ZERO };
+        let p = 8000.0; // σ_yy = −p + s_yy = −10 kPa
+        let capped = cap_wall_shear(s, p, glam::DVec3::Y, 0.5);
+        assert!((capped.xy.abs() - 5000.0).abs() < 1e-9, "{capped:?}");
+        assert_eq!(capped.yy, s.yy);
+        assert!((capped.trace() - s.trace()).abs() < 1e-12);
+        // within the limit: untouched
+        assert_eq!(cap_wall_shear(s, p, glam::DVec3::Y, 1.0), s);
+    }
+}

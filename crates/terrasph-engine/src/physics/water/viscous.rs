@@ -1,0 +1,54 @@
+//! Newtonian shear stress by the SPH strain rate (Bui et al. 2007, Eqs. 15, 16, 23).
+
+use super::WaterMaterials;
+use crate::ground::cache::ParticleCache;
+use crate::ground::config::SimConfig;
+use crate::ground::gradients::velocity_gradient;
+use crate::ground::kernel::with_kernel;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use terrasph_core::{Kernel, SymTensor, Vector};
+
+/// System (`Stress/Rates`): τ_i = μ ε_i with
+/// ε_i^{αβ} = Σ_j (m_j/ρ_j)\[v_ji^β ∂_α W_ij + v_ji^α ∂_β W_ij − ⅔ (v_ji·∇_i W_ij) δ^{αβ}\]
+/// (Eq. 23; Eqs. 15–16) \[Pa\], for water particles and for the wall particles next to them
+/// (with the water's μ and their no-slip velocity, so the wall shear enters Eq. 22).
+/// Reads cache positions, `vel_visc`, masses, densities; writes cache `stress`.
+pub fn newtonian_stress<V: Vector>(
+    mut cache: ResMut<ParticleCache<V>>,
+    water: Res<WaterMaterials>,
+    config: Res<SimConfig<V>>,
+) {
+    with_kernel!(config.kernel, config.h, V::DIM, |k| pass(&mut cache, &water, k))
+}
+
+fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, water: &WaterMaterials, kernel: K) {
+    let Some(reference) = water.reference() else { return };
+    cache.has_stress = true;
+    let stress: Vec<Option<SymTensor>> = {
+        let c = &*cache;
+        (0..c.len())
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                let mu = match water.by_material.get(c.mat[i] as usize) {
+                    Some(Some(w)) => w.mu,
+                    _ if c.materials[c.mat[i] as usize].boundary => reference.mu,
+                    _ => return None,
+                };
+                if mu == 0.0 {
+                    return Some(SymTensor::ZERO);
+                }
+                let grad_v = velocity_gradient(c, i, &kernel);
+                let div = grad_v.x_axis.x + grad_v.y_axis.y + grad_v.z_axis.z;
+                // ε = ∇v + ∇vᵀ − ⅔ (∇·v) δ, so τ = μ ε = 2μ sym(∇v) − ⅔ μ (∇·v) δ
+                Some((SymTensor::sym_of(&grad_v) * 2.0 - SymTensor::isotropic(2.0 / 3.0 * div)) * mu)
+            })
+            .collect()
+    };
+    for (out, s) in cache.stress.iter_mut().zip(stress) {
+        if let Some(s) = s {
+            *out = s;
+        }
+    }
+}

@@ -1,0 +1,14 @@
+//! The services layer: what runs for every scene whatever its physics, over the ground and
+//! the registries plugins fill — the energy budget, the watchdog, the output (frames, probe
+//! series, the fields plugins add), the probes and crater measures, and the per-particle
+//! values plugins keep in checkpoints. A module here imports from the ground and this layer
+//! only, except the edges `tests/it/layers.rs` lists as known debt.
+
+pub mod checkpoint_fields;
+pub mod crater;
+pub mod energy;
+pub mod energy_series;
+pub mod output;
+pub mod output_hooks;
+pub mod probes;
+pub mod watchdog;

@@ -1,0 +1,197 @@
+//! Stage [`crate::SphSet::Output`]: probe time series and frames.
+//!
+//! Frames are written when the clock passes the next output time; probes are sampled more
+//! often (`OutputPlan::probe_every`). All files go through `terrasph-io`, atomically. A write
+//! failure stops the run with the error; frames already written stay intact.
+
+use crate::ground::cache::ParticleCache;
+use crate::ground::components::*;
+use crate::ground::config::{RunStatus, SimClock};
+use crate::ground::materials::MaterialRegistry;
+use crate::services::probes::{Probe, ProbeContext, ProbeSet};
+use bevy_ecs::prelude::*;
+use terrasph_core::Vector;
+use terrasph_io::{CsvSeries, Field, FieldData, Frame, OutputDir};
+
+/// When to write.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutputPlan {
+    /// Frame interval \[s\].
+    pub every: f64,
+    /// Probe sampling interval \[s\].
+    pub probe_every: f64,
+}
+
+/// Output folder, probe writer and bookkeeping.
+#[derive(Resource, Default, Debug)]
+pub struct OutputState {
+    /// The folder (None: no files, e.g. in tests and benchmarks).
+    pub dir: Option<OutputDir>,
+    /// When to write.
+    pub plan: Option<OutputPlan>,
+    /// The probe time series (`probes.csv`).
+    pub probes_csv: Option<CsvSeries>,
+    /// Next frame time \[s\].
+    pub next_frame: f64,
+    /// Next probe time \[s\].
+    pub next_probe: f64,
+    /// Frames written.
+    pub frames_written: usize,
+    /// The latest probe row (t first), also kept when no folder is attached.
+    pub last_probe_row: Vec<f64>,
+    /// Every probe row, kept in memory when no folder is attached (tests read them).
+    pub probe_history: Vec<Vec<f64>>,
+    /// Whether to keep `probe_history`.
+    pub keep_history: bool,
+}
+
+/// Collect the particles into a frame, sorted by particle id (output independent of storage
+/// order and thread count).
+pub fn build_frame<V: Vector>(world: &mut World, index: usize) -> Frame {
+    let clock = world.resource::<SimClock>().clone();
+    let registry = world.resource::<MaterialRegistry>().clone();
+    let phase_names = registry.phase_names();
+    let phase_of: Vec<u16> = registry
+        .entries()
+        .iter()
+        .map(|m| phase_names.iter().position(|p| *p == m.phase).unwrap_or(0) as u16)
+        .collect();
+    let mut q =
+        world.query::<(Entity, &ParticleId, &MaterialId, &Position<V>, &Velocity<V>, &Density, &Pressure)>();
+    let mut rows: Vec<_> = q.iter(world).collect();
+    rows.sort_unstable_by_key(|r| r.1.0);
+    let entities: Vec<Entity> = rows.iter().map(|r| r.0).collect();
+    let n = rows.len();
+    let mut fields = vec![
+        Field::new(
+            "velocity",
+            "m/s",
+            FieldData::Vector(rows.iter().map(|r| r.4.0.to3().to_array()).collect()),
+        ),
+        Field::new("density", "kg/m^3", FieldData::Scalar(rows.iter().map(|r| r.5.0).collect())),
+        Field::new("pressure", "Pa", FieldData::Scalar(rows.iter().map(|r| r.6.0).collect())),
+    ];
+    let mut frame = Frame {
+        index,
+        step: clock.step,
+        time: clock.time,
+        dim: V::DIM,
+        ids: rows.iter().map(|r| r.1.0).collect(),
+        phase: rows.iter().map(|r| phase_of[r.2.0 as usize]).collect(),
+        phase_names,
+        positions: rows.iter().map(|r| r.3.0.to3().to_array()).collect(),
+        fields: Vec::new(),
+    };
+    debug_assert_eq!(frame.ids.len(), n);
+    frame.fields.append(&mut fields);
+    crate::services::output_hooks::append_plugin_fields(world, &entities, &mut frame);
+    frame
+}
+
+/// Write frame number `frames_written` now, if a folder is attached.
+pub fn write_frame_now<V: Vector>(world: &mut World) -> Result<(), terrasph_io::OutputError> {
+    if world.resource::<OutputState>().dir.is_none() {
+        return Ok(());
+    }
+    let index = world.resource::<OutputState>().frames_written;
+    let frame = build_frame::<V>(world, index);
+    let mut state = world.resource_mut::<OutputState>();
+    if let Some(dir) = state.dir.as_mut() {
+        dir.write_frame(&frame)?;
+    }
+    state.frames_written += 1;
+    crate::services::output_hooks::run_sinks(world, &frame)
+}
+
+/// System (exclusive): write a frame when the clock has passed the next frame time.
+/// Reads every particle component; writes files, [`OutputState`], and on error [`RunStatus`].
+pub fn write_frames<V: Vector>(world: &mut World) {
+    let t = world.resource::<SimClock>().time;
+    let due = {
+        let s = world.resource::<OutputState>();
+        match s.plan {
+            Some(plan) if s.dir.is_some() => t >= s.next_frame - 1e-9 * plan.every,
+            _ => false,
+        }
+    };
+    if !due {
+        return;
+    }
+    if let Err(e) = write_frame_now::<V>(world) {
+        *world.resource_mut::<RunStatus>() = RunStatus::Failed(format!("output failed: {e}"));
+        return;
+    }
+    let mut s = world.resource_mut::<OutputState>();
+    let every = s.plan.map(|p| p.every).unwrap_or(f64::INFINITY);
+    while s.next_frame <= t + 1e-9 * every {
+        s.next_frame += every;
+    }
+}
+
+/// System (exclusive): sample the probes when due. Reads the cache (this step's state) and
+/// the probe definitions; writes `probes.csv` and [`OutputState`].
+pub fn sample_probes<V: Vector>(world: &mut World) {
+    let t = world.resource::<SimClock>().time;
+    let Some(plan) = world.resource::<OutputState>().plan else { return };
+    if t < world.resource::<OutputState>().next_probe - 1e-9 * plan.probe_every {
+        return;
+    }
+    sample_probes_now::<V>(world);
+    let mut s = world.resource_mut::<OutputState>();
+    while s.next_probe <= t + 1e-9 * plan.probe_every {
+        s.next_probe += plan.probe_every;
+    }
+}
+
+/// Sample every probe now and append the row.
+pub fn sample_probes_now<V: Vector>(world: &mut World) {
+    let Some(probes) = world.get_resource::<ProbeSet<V>>() else { return };
+    if probes.probes.is_empty() {
+        return;
+    }
+    // The cache holds the state at the start of the step just taken (leap-frog) or at its
+    // half step (symplectic).
+    let clock = world.resource::<SimClock>();
+    let lag = world.get_resource::<crate::ground::config::StepStage>().map_or(1.0, |s| s.cache_lag());
+    let mut row = vec![clock.time - lag * clock.dt];
+    {
+        let cache = world.resource::<ParticleCache<V>>();
+        let mut ctx = ProbeContext {
+            x0: Vec::new(),
+            brought_in: world
+                .get_resource::<crate::services::energy::EnergyBudget>()
+                .map_or(0.0, |b| b.brought_in),
+        };
+        if probes.probes.iter().any(|p| p.needs_initial_positions()) {
+            ctx.x0 = cache
+                .entity
+                .iter()
+                .map(|&e| world.get::<InitialPosition<V>>(e).map_or(V::ZERO, |x| x.0))
+                .collect();
+        }
+        for (k, p) in probes.probes.iter().enumerate() {
+            row.extend(p.sample(k, cache, probes, &ctx));
+        }
+    }
+    let mut state = world.resource_mut::<OutputState>();
+    if let Some(csv) = state.probes_csv.as_mut()
+        && let Err(e) = csv.push(&row)
+    {
+        *world.resource_mut::<RunStatus>() = RunStatus::Failed(format!("output failed: {e}"));
+        return;
+    }
+    let mut state = world.resource_mut::<OutputState>();
+    if state.keep_history {
+        state.probe_history.push(row.clone());
+    }
+    state.last_probe_row = row;
+}
+
+/// The columns of `probes.csv`: `t` then each probe's own.
+pub fn probe_columns<V: Vector>(probes: &[Probe<V>]) -> Vec<(String, String)> {
+    let mut cols = vec![("t".to_string(), "s".to_string())];
+    for p in probes {
+        cols.extend(p.columns());
+    }
+    cols
+}

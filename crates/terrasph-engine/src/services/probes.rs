@@ -1,0 +1,295 @@
+//! Probes: time series of point values, water levels, wall forces, the surge front, the
+//! crater under a jet, the largest speed and the energy by phase, evaluated on the particle
+//! cache (the state at the start of the step just taken). Forces in 2D are per metre of
+//! thickness \[N/m\], masses \[kg/m\], energies \[J/m\]. The crater formulas are in
+//! [`crate::crater`].
+
+use crate::ground::cache::ParticleCache;
+use crate::ground::kernel::with_kernel;
+use crate::ground::wall_segment::RepulsiveSegment;
+use crate::services::crater::{
+    InitialSoil, SoilPoint, kinetic_and_potential, measure_crater, measure_crater_from,
+};
+use bevy_ecs::prelude::*;
+use terrasph_core::{Kernel, KernelKind, Vector};
+
+/// What a probe measures.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ProbeKind<V: Vector> {
+    /// Pressure at a point, Shepard-interpolated from the non-boundary particles \[Pa\].
+    Pressure(V),
+    /// Velocity at a point, Shepard-interpolated \[m/s\].
+    Velocity(V),
+    /// Free-surface height along the vertical line x = value: highest fluid particle within
+    /// dx/2 of the line, plus dx/2 \[m\]; NaN where there is no fluid.
+    WaterLevel(f64),
+    /// Force the fluid exerts on a wall (by wall index) \[N, N/m in 2D\].
+    WallForce(usize),
+    /// Largest x of a fluid particle minus `origin` \[m\] (the dam-break surge front).
+    Front(f64),
+    /// Crater under the line x = `x` over the band of half-width `half_width` \[m\]: depth
+    /// \[m\], width \[m\], eroded and lifted soil mass \[kg/m\] ([`crate::crater::measure_crater`]).
+    Crater {
+        /// Abscissa of the band's centre line \[m\].
+        x: f64,
+        /// Half-width of the band \[m\].
+        half_width: f64,
+    },
+    /// Largest speed of the water and of the soil particles \[m/s\].
+    MaxSpeed,
+    /// Kinetic and potential energy of the water and of the soil, and the energy brought in
+    /// by inlets \[J/m\] ([`crate::crater::kinetic_and_potential`]).
+    PhaseEnergy,
+}
+
+/// The phase a probe sorts a material into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProbePhase {
+    /// Water particles.
+    Water,
+    /// Soil particles.
+    Soil,
+    /// Walls and anything else (not measured by the phase probes).
+    Other,
+}
+
+/// What some probes need beyond the cache: the initial position of every cached particle
+/// (same order as the cache) and the energy budget's `brought_in` \[J/m\].
+#[derive(Clone, Debug, Default)]
+pub struct ProbeContext<V: Vector> {
+    /// `InitialPosition` by cache index (empty when no probe needs it).
+    pub x0: Vec<V>,
+    /// Energy brought in by inlets so far \[J/m\].
+    pub brought_in: f64,
+}
+
+/// A named probe.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Probe<V: Vector> {
+    /// Column name prefix.
+    pub name: String,
+    /// What it measures.
+    pub kind: ProbeKind<V>,
+}
+
+/// All probes of a scene and what they need to evaluate.
+#[derive(Resource, Clone, Debug)]
+pub struct ProbeSet<V: Vector> {
+    /// The probes.
+    pub probes: Vec<Probe<V>>,
+    /// Wall index by particle id (`u16::MAX` for particles that are not wall particles).
+    pub wall_of_id: Vec<u16>,
+    /// Repulsive segments (their force is evaluated here, not stored per step).
+    pub repulsive: Vec<RepulsiveSegment<V>>,
+    /// Kernel and smoothing length \[m\].
+    pub kernel: KernelKind,
+    /// Smoothing length \[m\].
+    pub h: f64,
+    /// Spacing \[m\].
+    pub dx: f64,
+    /// The phase of each material, by `MaterialId.0`.
+    pub phase: Vec<ProbePhase>,
+    /// Gravity \[m/s²\] (for the potential energy).
+    pub gravity: V,
+    /// By probe index: the soil's initial surface under each crater probe's line, taken from
+    /// the scene's soil when the run is built (None for the other probes).
+    pub initial_soil: Vec<Option<InitialSoil>>,
+}
+
+impl<V: Vector> Probe<V> {
+    /// CSV columns (name, unit) of this probe.
+    pub fn columns(&self) -> Vec<(String, String)> {
+        let n = &self.name;
+        let axes = ["x", "y", "z"];
+        match self.kind {
+            ProbeKind::Pressure(_) => vec![(n.clone(), "Pa".into())],
+            ProbeKind::Velocity(_) => {
+                (0..V::DIM).map(|a| (format!("{n}_v{}", axes[a]), "m/s".into())).collect()
+            }
+            ProbeKind::WaterLevel(_) | ProbeKind::Front(_) => vec![(n.clone(), "m".into())],
+            ProbeKind::WallForce(_) => (0..V::DIM)
+                .map(|a| (format!("{n}_f{}", axes[a]), if V::DIM == 2 { "N/m" } else { "N" }.into()))
+                .collect(),
+            ProbeKind::Crater { .. } => {
+                let kg = if V::DIM == 2 { "kg/m" } else { "kg" };
+                vec![
+                    (format!("{n}_depth"), "m".into()),
+                    (format!("{n}_width"), "m".into()),
+                    (format!("{n}_eroded"), kg.into()),
+                    (format!("{n}_lifted"), kg.into()),
+                ]
+            }
+            ProbeKind::MaxSpeed => {
+                vec![(format!("{n}_water"), "m/s".into()), (format!("{n}_soil"), "m/s".into())]
+            }
+            ProbeKind::PhaseEnergy => {
+                let j = if V::DIM == 2 { "J/m" } else { "J" };
+                ["water_kinetic", "water_potential", "soil_kinetic", "soil_potential", "brought_in"]
+                    .iter()
+                    .map(|c| (format!("{n}_{c}"), j.to_string()))
+                    .collect()
+            }
+        }
+    }
+
+    /// Whether the probe needs [`ProbeContext::x0`].
+    pub fn needs_initial_positions(&self) -> bool {
+        matches!(self.kind, ProbeKind::Crater { .. } | ProbeKind::PhaseEnergy)
+    }
+
+    /// Evaluate probe number `index` of `set` on the cache; `ctx` must hold the initial
+    /// positions when [`Probe::needs_initial_positions`].
+    pub fn sample(
+        &self,
+        index: usize,
+        cache: &ParticleCache<V>,
+        set: &ProbeSet<V>,
+        ctx: &ProbeContext<V>,
+    ) -> Vec<f64> {
+        let initial = set.initial_soil.get(index).and_then(Option::as_ref);
+        with_kernel!(set.kernel, set.h, V::DIM, |k| self.sample_with(cache, set, ctx, initial, k))
+    }
+
+    fn sample_with<K: Kernel>(
+        &self,
+        cache: &ParticleCache<V>,
+        set: &ProbeSet<V>,
+        ctx: &ProbeContext<V>,
+        initial: Option<&InitialSoil>,
+        kernel: K,
+    ) -> Vec<f64> {
+        let phase = |i: usize| set.phase.get(cache.mat[i] as usize).copied().unwrap_or(ProbePhase::Other);
+        let fluid = |i: usize| !cache.materials[cache.mat[i] as usize].boundary;
+        let support = kernel.support();
+        let shepard = |at: V| {
+            let (mut sw, mut sp, mut sv) = (0.0, 0.0, V::ZERO);
+            for i in 0..cache.len() {
+                if !fluid(i) {
+                    continue;
+                }
+                let r = cache.grid.min_image(at - cache.pos[i]).length();
+                if r < support {
+                    let w = kernel.w(r) * cache.mass[i] / cache.rho[i];
+                    sw += w;
+                    sp += w * cache.p[i];
+                    sv += cache.vel[i] * w;
+                }
+            }
+            if sw > 0.0 { (sp / sw, sv / sw) } else { (f64::NAN, V::splat(f64::NAN)) }
+        };
+        match self.kind {
+            ProbeKind::Pressure(at) => vec![shepard(at).0],
+            ProbeKind::Velocity(at) => {
+                let v = shepard(at).1;
+                (0..V::DIM).map(|a| v.get(a)).collect()
+            }
+            ProbeKind::WaterLevel(x) => {
+                let top = (0..cache.len())
+                    .filter(|&i| fluid(i) && (cache.pos[i].get(0) - x).abs() <= 0.5 * set.dx)
+                    .map(|i| cache.pos[i].get(1))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                vec![if top.is_finite() { top + 0.5 * set.dx } else { f64::NAN }]
+            }
+            ProbeKind::Front(origin) => {
+                let x = (0..cache.len())
+                    .filter(|&i| fluid(i))
+                    .map(|i| cache.pos[i].get(0))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                vec![x - origin]
+            }
+            ProbeKind::WallForce(wall) => {
+                let f = wall_force(cache, set, wall, kernel);
+                (0..V::DIM).map(|a| f.get(a)).collect()
+            }
+            ProbeKind::Crater { x, half_width } => {
+                let soil: Vec<SoilPoint<V>> = (0..cache.len())
+                    .filter(|&i| phase(i) == ProbePhase::Soil)
+                    .map(|i| SoilPoint { x: cache.pos[i], x0: ctx.x0[i], mass: cache.mass[i] })
+                    .collect();
+                // against the stored initial soil; from the soil present when none was stored
+                let m = match initial {
+                    Some(initial) => measure_crater_from(&soil, initial, half_width),
+                    None => measure_crater(&soil, x, half_width, set.dx),
+                };
+                vec![m.depth, m.width, m.eroded, m.lifted]
+            }
+            ProbeKind::MaxSpeed => [ProbePhase::Water, ProbePhase::Soil]
+                .iter()
+                .map(|&ph| {
+                    let v2 = (0..cache.len())
+                        .filter(|&i| phase(i) == ph)
+                        .map(|i| cache.vel[i].length_squared())
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    if v2.is_finite() { v2.sqrt() } else { f64::NAN }
+                })
+                .collect(),
+            ProbeKind::PhaseEnergy => {
+                let mut row = Vec::with_capacity(5);
+                for ph in [ProbePhase::Water, ProbePhase::Soil] {
+                    let (k, p) = kinetic_and_potential(
+                        (0..cache.len())
+                            .filter(|&i| phase(i) == ph)
+                            .map(|i| (cache.mass[i], cache.pos[i], ctx.x0[i], cache.vel[i])),
+                        set.gravity,
+                    );
+                    row.extend([k, p]);
+                }
+                row.push(ctx.brought_in);
+                row
+            }
+        }
+    }
+}
+
+/// The force \[N, N/m in 2D\] the fluid exerts on wall `wall` (wall-force probe index): on
+/// wall particles the pressure part of Eq. 22 between each wall particle and its fluid
+/// neighbours, Σ m_f m_w (p_f/ρ_f² + p_w/ρ_w²) ∇_f W_fw (the artificial-viscosity part is left
+/// out); on a repulsive wall the reaction of the Eq. 43 accelerations it gives the particles.
+/// Reads the cache as it stands (the state the last evaluation used).
+pub fn wall_force<V: Vector, K: Kernel>(
+    cache: &ParticleCache<V>,
+    set: &ProbeSet<V>,
+    wall: usize,
+    kernel: K,
+) -> V {
+    let fluid = |i: usize| !cache.materials[cache.mat[i] as usize].boundary;
+    let support = kernel.support();
+    let mut f = V::ZERO;
+    // wall particles: pressure force of Eq. 22 between wall particle and fluid
+    let s2 = support * support;
+    for &w in &cache.boundary {
+        let w = w as usize;
+        if set.wall_of_id.get(cache.id[w] as usize).copied() != Some(wall as u16) {
+            continue;
+        }
+        let pw = cache.p[w] / (cache.rho[w] * cache.rho[w]);
+        cache.grid.for_each_candidate(w, |j| {
+            if !fluid(j) {
+                return;
+            }
+            let d = cache.grid.min_image(cache.pos[j] - cache.pos[w]);
+            let r2 = d.length_squared();
+            if r2 < s2 {
+                let grad = d * kernel.grad_factor(r2.sqrt()); // ∇_f W_fw
+                let pf = cache.p[j] / (cache.rho[j] * cache.rho[j]);
+                f += grad * (cache.mass[j] * cache.mass[w] * (pf + pw));
+            }
+        });
+    }
+    // repulsive ghosts: reaction of the acceleration they give the particles
+    for s in set.repulsive.iter().filter(|s| s.wall == wall) {
+        for i in 0..cache.len() {
+            if fluid(i) {
+                f -= s.accel(cache.pos[i]) * cache.mass[i];
+            }
+        }
+    }
+    f
+}
+
+impl<V: Vector> ProbeSet<V> {
+    /// [`wall_force`] with the scene's kernel.
+    pub fn wall_force(&self, cache: &ParticleCache<V>, wall: usize) -> V {
+        with_kernel!(self.kernel, self.h, V::DIM, |k| wall_force(cache, self, wall, k))
+    }
+}

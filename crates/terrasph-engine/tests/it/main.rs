@@ -1,0 +1,3 @@
+//! The engine's integration tests, one binary (see the workspace's `tests/it/main.rs`).
+
+mod layers;
