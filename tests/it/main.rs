@@ -3,9 +3,9 @@
 //! One integration-test binary for the crate (one module per former test file): the
 //! engine is compiled and optimised once for all of them, not once per file.
 
-mod common;
 mod bevy_app;
 mod build_props;
+mod common;
 mod dam_break;
 mod embedding;
 mod engine;
