@@ -1,18 +1,25 @@
-//! Embedding (b), feature `bevy_app`: the physics as a plugin of a bevy `App`, in a schedule
-//! the user chooses (`Update`, `FixedUpdate`, or their own label).
+//! Embedding (b), feature `bevy_app`: the physics as a plugin of a bevy `App`, stepped once
+//! per run of a schedule the user chooses (`Update`, `FixedUpdate`, or their own label).
 //!
 //! The particles and the physics resources live in the App's world, so the user's systems
-//! query `Position<V>`, `Velocity<V>`, … like any component. The physics schedule runs as
-//! one exclusive system ([`step_physics`]) on bevy's single-threaded executor, with rayon
-//! inside the passes: bevy's task pool and rayon do not compete for the cores. Order user
-//! systems with `.after(step_physics::<V>)` / `.before(…)`.
+//! query `Position<V>`, `Velocity<V>`, … like any component. The physics is the App's schedule
+//! [`SphSchedule`], with the stage sets ([`crate::SphSet`], [`crate::StressSet`],
+//! [`crate::ForcesSet`], [`crate::IntegrateSet`]): add systems to it to run inside the step,
+//! ordered against the stages (`app.add_systems(SphSchedule, mine.after(SphSet::Forces))`;
+//! with the symplectic integrator the schedule runs twice per step, so a system that should
+//! run once per step takes `run_if(last_stage)`). The exclusive system [`step_physics`], added
+//! to the chosen schedule, runs it once per integrator evaluation, as `Simulation::step` does
+//! (Δt is the physics' own, chosen each step: one App update is one SPH step whatever the frame
+//! time). It uses bevy's single-threaded executor, with rayon inside the passes: bevy's task
+//! pool and rayon do not compete for the cores. Order systems of the chosen schedule with
+//! `.after(step_physics::<V>)` / `.before(…)`.
 //!
 //! ```
 //! use bevy_app::{App, Update};
 //! use bevy_ecs::prelude::*;
 //! use glam::DVec2;
-//! use terrasph_engine::app::{PhysicsStatus, SphAppPlugin, step_physics};
-//! use terrasph_engine::{MaterialSpec, Position, Scene, SimClock, WaterSpec};
+//! use terrasph_engine::app::{PhysicsStatus, SphAppPlugin, SphSchedule, step_physics};
+//! use terrasph_engine::{MaterialSpec, Position, Scene, SimClock, SphSet, WaterSpec};
 //!
 //! let mut scene = Scene::<DVec2>::new("in an app", 0.1);
 //! let water = scene.add_material("water", MaterialSpec::Water(WaterSpec::default()));
@@ -20,12 +27,14 @@
 //! let mut app = App::new();
 //! app.add_plugins(SphAppPlugin::new(scene, Update));
 //! app.add_systems(Update, (|q: Query<&Position<DVec2>>| assert_eq!(q.iter().count(), 25)).after(step_physics::<DVec2>));
+//! // inside the step, between the forces and the time integration
+//! app.add_systems(SphSchedule, (|clock: Res<SimClock>| assert_eq!(clock.step, 0)).after(SphSet::Forces).before(SphSet::Integrate));
 //! app.update();
 //! assert_eq!(app.world().resource::<SimClock>().step, 1);
 //! assert!(matches!(app.world().resource::<PhysicsStatus>(), PhysicsStatus::Running));
 //! ```
 
-use crate::ground::config::RunStatus;
+use crate::ground::config::{RunStatus, SimConfig, StepStage};
 use crate::ground::error::BuildError;
 use crate::scene::Scene;
 use bevy_app::{App, Plugin};
@@ -35,15 +44,10 @@ use bevy_ecs::schedule::ScheduleLabel;
 use std::sync::Mutex;
 use terrasph_core::Vector;
 
-/// The physics' own schedule (one run = one SPH step), kept in the App's world.
-#[derive(Resource)]
-pub struct PhysicsSchedule(pub Schedule);
-
-impl std::fmt::Debug for PhysicsSchedule {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("PhysicsSchedule")
-    }
-}
+/// The physics schedule in the App (one run = one evaluation of the rates: one SPH step with
+/// the leap-frog, half of one with the symplectic scheme), holding the stage sets.
+#[derive(ScheduleLabel, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct SphSchedule;
 
 /// Whether the physics could be built and is still running.
 #[derive(Resource, Debug, PartialEq)]
@@ -87,32 +91,36 @@ impl<V: Vector> Plugin for SphAppPlugin<V> {
         }
         // Build into the App's own world (its resources, schedules included, stay).
         let world = std::mem::take(app.world_mut());
-        let (world, status) = match scene.build_in(world) {
-            Ok(sim) => {
-                let mut world = sim.world;
-                world.insert_resource(PhysicsSchedule(sim.schedule));
-                (world, PhysicsStatus::Running)
-            }
+        let (world, schedule, status) = match scene.build_into(world, Schedule::new(SphSchedule)) {
+            Ok(sim) => (sim.world, Some(sim.schedule), PhysicsStatus::Running),
             // Not reached (the same scene built above); the App keeps running without physics.
-            Err(e) => (World::new(), PhysicsStatus::BuildFailed(e)),
+            Err(e) => (World::new(), None, PhysicsStatus::BuildFailed(e)),
         };
         *app.world_mut() = world;
-        let failed = !matches!(status, PhysicsStatus::Running);
         app.world_mut().insert_resource(status);
-        if !failed {
+        if let Some(schedule) = schedule {
+            app.add_schedule(schedule);
             app.add_systems(self.schedule, step_physics::<V>);
         }
     }
 }
 
-/// Exclusive system: run the physics schedule once (one SPH step) unless stopped.
-/// Reads and writes every particle component and physics resource.
+/// Exclusive system: one SPH step unless stopped — [`SphSchedule`] once per evaluation of
+/// the integrator, with [`StepStage`] set before each (as `Simulation::step`). Reads and
+/// writes every particle component and physics resource.
 pub fn step_physics<V: Vector>(world: &mut World) {
     if !matches!(world.get_resource::<PhysicsStatus>(), Some(PhysicsStatus::Running)) {
         return;
     }
-    world.resource_scope(|world, mut s: Mut<PhysicsSchedule>| s.0.run(world));
-    if let RunStatus::Failed(msg) = world.resource::<RunStatus>().clone() {
-        world.insert_resource(PhysicsStatus::Failed(msg));
+    let stages = world.get_resource::<SimConfig<V>>().map_or(1, |c| c.integrator.stages());
+    for k in 0..stages {
+        if let Some(mut stage) = world.get_resource_mut::<StepStage>() {
+            stage.current = k;
+        }
+        world.run_schedule(SphSchedule);
+        if let RunStatus::Failed(msg) = world.resource::<RunStatus>().clone() {
+            world.insert_resource(PhysicsStatus::Failed(msg));
+            return;
+        }
     }
 }

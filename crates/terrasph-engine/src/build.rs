@@ -36,7 +36,14 @@ impl<V: Vector> Scene<V> {
     /// [`Scene::build`] into an existing `world` (e.g. a bevy `App`'s, whose resources it
     /// keeps): the particles are spawned and the resources inserted next to what is there.
     pub fn build_in(self, world: World) -> Result<Simulation<V>, BuildError> {
+        self.build_into(world, Schedule::default())
+    }
+
+    /// [`Scene::build_in`] with the systems added to `schedule` (e.g. one with a label of
+    /// its own, which a bevy `App` keeps with its schedules: `app.rs`).
+    pub(crate) fn build_into(self, world: World, schedule: Schedule) -> Result<Simulation<V>, BuildError> {
         let mut world = world;
+        let mut schedule = schedule;
         let scene = self;
         if scene.particles.is_empty() && scene.inflows.is_empty() {
             return Err(BuildError::Empty);
@@ -75,7 +82,7 @@ impl<V: Vector> Scene<V> {
                     let mat_depth = if g > 0.0 { extent_along(pts(), up) + dx } else { 0.0 };
                     let nu = w.viscosity / w.density;
                     // A jet's largest speed (nozzle speed and free fall below the exit) is a
-                    // typical speed of the flow: c₀ ≥ 10 V_max (PHYSICS.md, Eq. 25).
+                    // typical speed of the flow: c₀ ≥ 10 V_max (docs/physics.md, Eq. 25).
                     let jet = jet_speed[m];
                     let typical = match (w.typical_speed, jet) {
                         (Some(a), Some(b)) => Some(a.max(b)),
@@ -501,7 +508,6 @@ impl<V: Vector> Scene<V> {
             world.insert_resource(f);
             plugins.push(Box::new(crate::physics::inflow::InflowPlugin));
         }
-        let mut schedule = Schedule::default();
         schedule.set_executor(SingleThreadedExecutor::default());
         for p in &plugins {
             p.build(&mut world, &mut schedule);

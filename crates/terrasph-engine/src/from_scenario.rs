@@ -2,7 +2,7 @@
 //!
 //! Walls: `Particles` walls get `layers` rows of wall particles behind the wall line, on the
 //! side away from the bodies; `Repulsive` walls get a ghost line dx/2 behind the wall line, so
-//! the first row of particles starts r₀ = dx from it (PHYSICS.md, Solid boundary).
+//! the first row of particles starts r₀ = dx from it (docs/physics.md, Solid boundary).
 
 use crate::ground::config::DensityMode;
 use crate::ground::error::BuildError;

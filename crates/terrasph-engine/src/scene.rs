@@ -16,7 +16,7 @@ pub struct WaterSpec {
     pub viscosity: f64,
     /// Viscosity discretisation.
     pub viscosity_model: ViscosityModel,
-    /// Fixed reference sound speed \[m/s\]; None: the rule of PHYSICS.md.
+    /// Fixed reference sound speed \[m/s\]; None: the rule of docs/physics.md.
     pub sound_speed: Option<f64>,
     /// Typical speed V_typ \[m/s\] for the rule; None: √(2 g H).
     pub typical_speed: Option<f64>,
@@ -125,7 +125,7 @@ pub struct RepulsiveWallSpec<V: Vector> {
     pub name: String,
     /// Ghost-line segments (a, b) \[m\].
     pub segments: Vec<(V, V)>,
-    /// Strength D \[m²/s²\]; None: max(V², 5 g H) (PHYSICS.md Fix).
+    /// Strength D \[m²/s²\]; None: max(V², 5 g H) (docs/physics.md Fix).
     pub strength: Option<f64>,
 }
 

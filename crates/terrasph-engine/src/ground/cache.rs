@@ -1,5 +1,5 @@
 //! The particle cache: hot fields copied once per step into a structure of arrays sorted by
-//! (cell, particle id), on which every neighbour loop runs with rayon (DESIGN.md: within
+//! (cell, particle id), on which every neighbour loop runs with rayon (measured: within
 //! 1–4 % of a plain `Vec` loop, where `Query::get` per neighbour was 2–5× slower).
 //!
 //! Stage [`crate::SphSet::Neighbours`] fills it; stages up to [`crate::ForcesSet::WriteBack`]

@@ -1,4 +1,4 @@
-//! Particle components: one physical quantity per component (DESIGN.md, ECS shape).
+//! Particle components: one physical quantity per component (ARCHITECTURE.md, "Components and materials").
 //!
 //! Every particle carries all of these, so all particles share one archetype unless a
 //! plugin adds its own components. Phase is a value ([`MaterialId`]), not a marker.
@@ -23,7 +23,7 @@ pub struct Position<V: Vector>(pub V);
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Velocity<V: Vector>(pub V);
 
-/// Leap-frog half-step velocity v^{n−½} \[m/s\] (PHYSICS.md, Time integration).
+/// Leap-frog half-step velocity v^{n−½} \[m/s\] (docs/physics.md, Time integration).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct HalfVelocity<V: Vector>(pub V);
 
@@ -93,7 +93,7 @@ pub struct ParticleBundle<V: Vector> {
 
 impl<V: Vector> ParticleBundle<V> {
     /// A particle at rest state: half-step quantities equal the initial ones (the
-    /// leap-frog start-up, PHYSICS.md), rates zero.
+    /// leap-frog start-up, docs/physics.md), rates zero.
     pub fn new(id: u64, material: MaterialId, x: V, v: V, mass: f64, rho: f64) -> Self {
         ParticleBundle {
             id: ParticleId(id),

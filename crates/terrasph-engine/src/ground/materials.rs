@@ -18,7 +18,7 @@ pub struct MaterialInfo {
     pub phase: String,
     /// Reference density ρ₀ \[kg/m³\].
     pub rho0: f64,
-    /// Reference sound speed c₀ \[m/s\] (Eq. 25 with the PHYSICS.md fix, or the soil P-wave speed).
+    /// Reference sound speed c₀ \[m/s\] (Eq. 25 with the docs/physics.md fix, or the soil P-wave speed).
     pub c0: f64,
     /// Artificial viscosity α, β (Eqs. 38–40).
     pub viscosity: ArtificialViscosity,

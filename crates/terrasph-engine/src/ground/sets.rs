@@ -1,4 +1,4 @@
-//! The SPH stages as system sets, chained in a fixed order (DESIGN.md, ECS shape):
+//! The SPH stages as system sets, chained in a fixed order (ARCHITECTURE.md, "One step"):
 //!
 //! `Neighbours → Density → Stress(State → Boundary → Rates) → Forces(Pairs → Extra →
 //! WriteBack) → Integrate(TimeStep → Update → Clock) → Output`.

@@ -1,5 +1,5 @@
 //! Stage [`crate::SphSet::Integrate`]: the time step (Eqs. 48–50) and the leap-frog
-//! (Eqs. 44–47, written out in PHYSICS.md), then the clock and the watchdog.
+//! (Eqs. 44–47, written out in docs/physics.md), then the clock and the watchdog.
 //!
 //! With Δt_{n−1} the previous step (0 before the first, which makes the general update
 //! reduce to the start-up half step):
