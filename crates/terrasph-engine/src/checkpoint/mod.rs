@@ -6,7 +6,7 @@
 //! mass, density, density rate, pressure, deviatoric stress and (soil) plastic strain; and
 //! the clock (time, step, Δtⁿ, Δt_{n−1}, smallest/largest Δt), the output bookkeeping (next
 //! frame and probe times, frames and series rows written), the energy budget, the
-//! watchdog state, with inflows or outlets their state ([`InflowCheckpoint`]: the emitters'
+//! watchdog state, with inflows or outlets their state ([`crate::inflow::InflowCheckpoint`]: the emitters'
 //! offsets, the counts, the next id, which particles are in a nozzle's buffer) and, with a
 //! Verlet skin, the positions of the last neighbour-grid build (so the resumed run keeps the
 //! same neighbour order: [`crate::skin`]), and the per-particle values plugins registered
