@@ -141,10 +141,22 @@ pub fn segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool {
 }
 
 /// Number of lattice points per axis for a side of length `len` (m) at
-/// spacing `dx` (m): the count of `i >= 0` with `(i + 0.5) dx < len`.
+/// spacing `dx` (m): the count of `i >= 0` with `(i + 0.5) dx < len`, that is
+/// ⌈len/dx − ½⌉ (0 for a side shorter than dx/2, a non-finite ratio or a
+/// non-positive one).
+///
+/// The one lattice rule of terrasph: [`fill_shape`] fills a scenario file's
+/// rectangles with it, and the engine's `Scene::add_box` its boxes. It counts
+/// every cell centre inside the side, so a side that is a whole number of dx
+/// gets exactly len/dx points, and a 0.56 m side at dx = 0.1 m gets 6 (the
+/// last centre, 0.55 m, lies inside). It was kept over the rule
+/// ⌊len/dx + 10⁻⁹⌋ (whole cells only, 5 there) that `add_box` used before,
+/// because it is the rule every shipped scenario file was filled with: their
+/// particle counts stay as they were, and the two rules agree whenever
+/// len/dx is a whole number (to round-off).
 ///
 /// Returned as `f64` so that absurd ratios do not overflow.
-pub(crate) fn lattice_count(len: f64, dx: f64) -> f64 {
+pub fn lattice_count(len: f64, dx: f64) -> f64 {
     let n = (len / dx - 0.5).ceil();
     if n.is_finite() && n > 0.0 { n } else { 0.0 }
 }
@@ -351,6 +363,26 @@ mod tests {
         assert!(fill_shape(&rect((1.0, 1.0), (0.0, 0.0)), 0.1).is_empty());
         let line = Shape::Polygon { points: vec![(0.0, 0.0), (1.0, 0.0)] };
         assert!(fill_shape(&line, 0.1).is_empty());
+    }
+
+    #[test]
+    fn lattice_count_counts_the_cell_centres_inside() {
+        // 0.56 m at dx = 0.1: centres 0.05, ..., 0.55 lie inside, 0.65 does not.
+        assert_eq!(lattice_count(0.56, 0.1), 6.0);
+        assert_eq!(fill_shape(&rect((0.0, 0.0), (0.56, 0.1)), 0.1).len(), 6);
+        // Whole numbers of dx, also when len / dx rounds just below one.
+        assert_eq!(0.3 / 0.1, 2.9999999999999996);
+        assert_eq!(lattice_count(0.3, 0.1), 3.0);
+        assert_eq!(lattice_count(1.0, 0.1), 10.0);
+        assert_eq!(lattice_count(0.146, 0.146 / 40.0), 40.0);
+        // Half a cell or less: no point; just over half: one.
+        assert_eq!(lattice_count(0.05, 0.1), 0.0);
+        assert_eq!(lattice_count(0.051, 0.1), 1.0);
+        assert_eq!(lattice_count(0.54, 0.1), 5.0);
+        // Degenerate input: no point.
+        for (len, dx) in [(-1.0, 0.1), (f64::NAN, 0.1), (f64::INFINITY, 0.1), (1.0, 0.0), (1.0, f64::NAN)] {
+            assert_eq!(lattice_count(len, dx), 0.0, "len={len} dx={dx}");
+        }
     }
 
     #[test]

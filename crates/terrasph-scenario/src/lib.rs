@@ -36,17 +36,18 @@ mod overrides;
 mod preset;
 mod schema;
 mod validate;
-mod validate_inflow;
 
 pub use error::{Problem, ScenarioError};
 pub use geometry::{
-    Point, fill_shape, points_bounds, polygon_self_intersection, polygon_signed_area, polyline_length,
-    segments_intersect, shape_area, shape_bounds,
+    Point, fill_shape, lattice_count, points_bounds, polygon_self_intersection, polygon_signed_area,
+    polyline_length, segments_intersect, shape_area, shape_bounds,
 };
 pub use load::{EXTENSIONS, load, load_str, parse_str, ron_options, to_ron_string};
 pub use material::implied_poisson_ratio;
 pub use overrides::{apply_override, apply_overrides};
 pub use preset::{Preset, apply_preset, sets_preset};
 pub use schema::*;
-pub use validate::{MAX_PARTICLES, MAX_POLYGON_POINTS, validate};
-pub use validate_inflow::{NOZZLE_WALL_CLEARANCE, nozzle_buffer_rows};
+pub use validate::{
+    MAX_PARTICLES, MAX_POLYGON_POINTS, NOZZLE_WALL_CLEARANCE, estimated_particles, nozzle_buffer_rows,
+    validate,
+};

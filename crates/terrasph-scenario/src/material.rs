@@ -95,7 +95,7 @@ pub enum ViscosityModel {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub enum SoundSpeed {
     /// Chosen by the engine from the typical speed and the water depth so
-    /// that density varies by about 1 % (rule in PHYSICS.md).
+    /// that density varies by about 1 % (rule in `docs/physics.md`, Water).
     #[default]
     Auto,
     /// A given speed of sound `c0`, m/s. Must be positive.

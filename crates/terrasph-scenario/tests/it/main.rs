@@ -4,8 +4,8 @@
 //! engine is compiled and optimised once for all of them, not once per file.
 
 mod common;
-mod fuzz_case;
 mod corpus;
+mod fuzz_case;
 mod load;
 mod overrides;
 mod presets;

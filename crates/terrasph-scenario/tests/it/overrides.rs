@@ -1,7 +1,5 @@
 //! `--set PATH=VALUE` overrides.
 
-use crate::common;
-
 use crate::common::*;
 use terrasph_scenario::*;
 

@@ -1,7 +1,5 @@
 //! Numerical presets (`numerics.preset`, `terrasph run --preset`) and the integrator knob.
 
-use crate::common;
-
 use crate::common::*;
 use terrasph_scenario::*;
 

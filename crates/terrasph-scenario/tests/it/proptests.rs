@@ -1,8 +1,6 @@
 //! Property tests: nothing panics on garbage, valid data round-trips, and
 //! the lattice fill keeps its promises.
 
-use crate::common;
-
 use std::collections::BTreeMap;
 
 use crate::common::*;

@@ -1,7 +1,5 @@
 //! One test per validation rule, each checking the path and the message.
 
-use crate::common;
-
 use crate::common::*;
 use terrasph_scenario::*;
 

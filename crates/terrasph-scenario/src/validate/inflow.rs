@@ -1,11 +1,13 @@
-//! Validation of `inflows` (nozzles, reservoirs) and `outlets` (part of [`crate::validate`]).
+//! The `inflows` (nozzles, reservoirs) and `outlets` sections (part of [`crate::validate`]).
 
 use std::collections::BTreeMap;
 
+use super::Checker;
+use super::region::{contains_point, finite_point, grow, shape_is_finite, union};
+use super::text::{approx, bbox_text, num, pt};
 use crate::geometry::Point;
 use crate::material::Material;
 use crate::schema::{Inflow, Outlet, Scenario};
-use crate::validate::{Checker, approx, bbox_text, contains_point, finite_point, grow, num, pt, union};
 
 /// A nozzle must not point into a wall closer than this many dx to its exit.
 pub const NOZZLE_WALL_CLEARANCE: f64 = 3.0;
@@ -46,7 +48,7 @@ fn domain_box(s: &Scenario, h: f64) -> Option<(Point, Point)> {
     let mut boxes: Vec<(Point, Point)> = s
         .bodies
         .iter()
-        .filter(|b| crate::validate::shape_is_finite(&b.shape))
+        .filter(|b| shape_is_finite(&b.shape))
         .map(|b| crate::shape_bounds(&b.shape))
         .collect();
     for w in &s.walls {

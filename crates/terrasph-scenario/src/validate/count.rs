@@ -1,0 +1,52 @@
+//! The particle count: the estimate of a scenario's particles and its limit.
+
+use super::region::{finite_point, shape_is_finite};
+use super::text::count_text;
+use super::{Checker, MAX_PARTICLES};
+use crate::geometry::{polyline_length, shape_area};
+use crate::schema::{Scenario, WallModel};
+
+/// Estimated particles of a scenario at its spacing `resolution.dx`: bodies by area
+/// (area / dx²), walls by length (length / dx + 1 per line, times `layers` for particle
+/// walls). Bodies and walls with non-finite coordinates are left out.
+///
+/// The one estimate used both by [`crate::validate`] (the [`MAX_PARTICLES`] limit) and by
+/// the engine (its memory check before anything is allocated).
+pub fn estimated_particles(s: &Scenario) -> f64 {
+    let dx = s.resolution.dx;
+    let mut total = 0.0;
+    for b in &s.bodies {
+        if shape_is_finite(&b.shape) {
+            total += shape_area(&b.shape) / (dx * dx);
+        }
+    }
+    for w in &s.walls {
+        if !w.points.iter().all(|p| finite_point(*p)) {
+            continue;
+        }
+        let along = polyline_length(&w.points) / dx + 1.0;
+        total += match w.model {
+            WallModel::Particles { layers, .. } => along * f64::from(layers),
+            WallModel::Repulsive { .. } => along,
+        };
+    }
+    total
+}
+
+impl Checker {
+    /// At most [`MAX_PARTICLES`] particles (checked when dx is valid).
+    pub(super) fn particle_count(&mut self, s: &Scenario) {
+        let total = estimated_particles(s);
+        if total > MAX_PARTICLES {
+            self.push(
+                "resolution.dx",
+                "particles <= 50 000 000",
+                format!(
+                    "would create {} particles; the limit is {} (increase dx or make the bodies smaller)",
+                    count_text(total),
+                    count_text(MAX_PARTICLES)
+                ),
+            );
+        }
+    }
+}
