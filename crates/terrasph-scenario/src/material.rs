@@ -187,9 +187,10 @@ impl Soil {
     }
 
     /// The coefficient of earth pressure at rest in effect: the given `k0`
-    /// or `1 − sin φ` (dimensionless).
+    /// or Jaky's `1 − sin φ` (dimensionless), the default the engine uses,
+    /// [`terrasph_core::constitutive::k0_default`].
     pub fn k0(&self) -> f64 {
-        self.k0.unwrap_or(1.0 - self.friction_angle.to_radians().sin())
+        self.k0.unwrap_or_else(|| terrasph_core::constitutive::k0_default(self.friction_angle.to_radians()))
     }
 }
 
