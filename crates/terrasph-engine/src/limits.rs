@@ -30,19 +30,8 @@ pub fn check_memory(particles: f64, available: Option<f64>) -> Result<(), BuildE
     }
 }
 
-/// Estimated particles of a scenario (bodies by area, walls by length × layers).
+/// Estimated particles of a scenario (bodies by area, walls by length × layers): the
+/// scenario crate's [`terrasph_scenario::estimated_particles`], the one validation uses.
 pub fn estimated_particles(s: &terrasph_scenario::Scenario) -> f64 {
-    let dx = s.resolution.dx;
-    let mut total = 0.0;
-    for b in &s.bodies {
-        total += terrasph_scenario::shape_area(&b.shape) / (dx * dx);
-    }
-    for w in &s.walls {
-        let along = terrasph_scenario::polyline_length(&w.points) / dx + 1.0;
-        total += match w.model {
-            terrasph_scenario::WallModel::Particles { layers, .. } => along * f64::from(layers),
-            terrasph_scenario::WallModel::Repulsive { .. } => along,
-        };
-    }
-    total
+    terrasph_scenario::estimated_particles(s)
 }

@@ -275,7 +275,7 @@ impl<V: Vector> Scene<V> {
     pub fn add_box(&mut self, material: usize, min: V, max: V, velocity: V, hydrostatic: bool) {
         let mut counts = [1usize; 3];
         for a in 0..V::DIM {
-            counts[a] = ((max.get(a) - min.get(a)) / self.dx + 1e-9).floor() as usize;
+            counts[a] = terrasph_scenario::lattice_count(max.get(a) - min.get(a), self.dx) as usize;
         }
         let up = up_axis(self.gravity);
         let surface = hydrostatic.then(|| self.box_top(min, max, up));
