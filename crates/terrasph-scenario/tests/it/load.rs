@@ -1,6 +1,7 @@
 //! Loading files: parse errors, read errors, the shipped example, and the
 //! report of validation problems.
 
+
 use crate::common::*;
 use terrasph_scenario::*;
 

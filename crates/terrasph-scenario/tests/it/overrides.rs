@@ -1,5 +1,6 @@
 //! `--set PATH=VALUE` overrides.
 
+
 use crate::common::*;
 use terrasph_scenario::*;
 

@@ -1,5 +1,6 @@
 //! Numerical presets (`numerics.preset`, `terrasph run --preset`) and the integrator knob.
 
+
 use crate::common::*;
 use terrasph_scenario::*;
 

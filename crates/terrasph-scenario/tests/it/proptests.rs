@@ -1,6 +1,7 @@
 //! Property tests: nothing panics on garbage, valid data round-trips, and
 //! the lattice fill keeps its promises.
 
+
 use std::collections::BTreeMap;
 
 use crate::common::*;

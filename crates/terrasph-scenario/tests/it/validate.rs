@@ -1,5 +1,6 @@
 //! One test per validation rule, each checking the path and the message.
 
+
 use crate::common::*;
 use terrasph_scenario::*;
 
