@@ -95,7 +95,7 @@ pub enum ViscosityModel {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub enum SoundSpeed {
     /// Chosen by the engine from the typical speed and the water depth so
-    /// that density varies by about 1 % (rule in PHYSICS.md).
+    /// that density varies by about 1 % (rule in `docs/physics.md`, Water).
     #[default]
     Auto,
     /// A given speed of sound `c0`, m/s. Must be positive.
@@ -187,9 +187,10 @@ impl Soil {
     }
 
     /// The coefficient of earth pressure at rest in effect: the given `k0`
-    /// or `1 − sin φ` (dimensionless).
+    /// or Jaky's `1 − sin φ` (dimensionless), the default the engine uses,
+    /// [`terrasph_core::constitutive::k0_default`].
     pub fn k0(&self) -> f64 {
-        self.k0.unwrap_or(1.0 - self.friction_angle.to_radians().sin())
+        self.k0.unwrap_or_else(|| terrasph_core::constitutive::k0_default(self.friction_angle.to_radians()))
     }
 }
 
