@@ -248,13 +248,29 @@ pub fn pore_coupling_stiffness<V: Vector>(rho_water: f64, c_water: f64, m_water:
 ///
 /// The leap-frog of `terrasph_engine` integrates the pair's two first-order unknowns, the
 /// soil velocity and the water density, both as half-step quantities with a predicted value
-/// for the next evaluation. For the undamped pair that update is weakly unstable at every step:
-/// its amplification per step is 1 + 2.6·10⁻² (ωΔt)⁴ to leading order (eigenvalues of the
-/// update of x′ = ω y, y′ = −ω x: 1 + 2.6·10⁻⁵ at ωΔt = 0.1, 1 + 2.7·10⁻² at 0.5, 1 + 0.52 at 1).
-/// What holds it is the drag, which damps the soil's motion relative to the water at the rate
-/// λ of [`SeepageParams::drag_rate`]: about λΔt/2 per step against the growth. At 0.5 the
-/// growth is 1.7·10⁻³ per step, which the drag of the paper's sand (k = 5·10⁻⁴ m/s, λ ≈ 10⁴ s⁻¹,
-/// λΔt ≈ 0.016 in the 100 m/s jet) outweighs five times.
+/// for the next evaluation: ẑₙ₊₁ = ẑₙ + Δt f(wₙ), wₙ₊₁ = ẑₙ₊₁ + ½Δt f(wₙ). On the undamped
+/// pair x′ = ω y, y′ = −ω x (z = x + i y, f(z) = iω z) the predicted value then obeys
+/// wₙ₊₁ = wₙ + iu (3/2 wₙ − 1/2 wₙ₋₁), u = ωΔt: the two-step Adams–Bashforth scheme, whose
+/// amplification factors per step are the roots of g² − (1 + 3iu/2) g + iu/2 = 0. The larger
+/// has |g| = 1 + u⁴/4 + O(u⁶) (g = 1 + iu − u²/2 + iu³/4 − u⁴/8 + O(u⁵)): 1 + 2.6·10⁻⁵ per
+/// step at ωΔt = 0.1, 1 + 9.0·10⁻³ at 0.4,
+/// 1 + 2.7·10⁻² at 0.5, 1 + 0.52 at 1 (the roots; the unit test
+/// `the_predictor_leap_frog_grows_on_an_undamped_pair_as_documented` measures the same growth
+/// on the iterated update). The scheme is weakly unstable at every ωΔt.
+///
+/// The drag damps the soil's motion relative to the water at the rate λ of
+/// [`SeepageParams::drag_rate`]: about λΔt/2 per step on the oscillation's amplitude. For the
+/// paper's sand (k = 5·10⁻⁴ m/s, λ ≈ 10⁴ s⁻¹, λΔt ≈ 0.016 in the 100 m/s jet) that is about
+/// 8·10⁻³ per step. With the drag as a damping of rate λ on the velocity in the same update,
+/// the pair decays below ωΔt ≈ 0.41 and still grows above it: at the cap of 0.5 by
+/// 1.6·10⁻² per step (an e-fold in about 64 steps; unit test
+/// `the_drag_of_the_papers_sand_holds_the_pair_below_the_cap_but_not_at_it`). So the cap is not
+/// a stability bound of the isolated pair: it turns the blow-up of an ill-conditioned fit (ωΔt
+/// reached 2.7 in the full-resolution dry jet at 100 m/s; growth 0.52 per step at ωΔt = 1)
+/// into a growth of at most 2.7·10⁻² per step. That this suffices in the runs is measured, not
+/// derived: the six runs of `terrasph validate jet` stay watchdog-clean with the energy above
+/// what entered at most 1.1·10⁻⁴ of it. The value 0.5 is kept because changing it changes
+/// every result that the limiter touches.
 pub const PORE_COUPLING_MAX_OMEGA_DT: f64 = 0.5;
 
 /// Angular frequency ω_i \[1/s\] of the pore-pressure spring at a soil particle.
@@ -570,5 +586,34 @@ mod tests {
             let g = growth(wdt, steps);
             assert!((g / stated - 1.0).abs() < 0.05, "ω Δt = {wdt}: {g} per step, stated {stated}");
         }
+    }
+
+    /// The same update with the drag of the paper's sand as a damping of rate λ on the
+    /// velocity (λΔt = 0.016, [`PORE_COUPLING_MAX_OMEGA_DT`]'s doc): the pair decays at
+    /// ωΔt = 0.4 and grows at the cap, 0.5, by about 1.6·10⁻² per step.
+    #[test]
+    fn the_drag_of_the_papers_sand_holds_the_pair_below_the_cap_but_not_at_it() {
+        // growth per step of the amplitude |(v̂, ρ̂)| over the second half of the run
+        let growth = |wdt: f64, ldt: f64, steps: usize| {
+            let (mut vh, mut rh, mut v, mut r) = (1.0_f64, 0.0_f64, 1.0_f64, 0.0_f64);
+            let mut mid = 0.0;
+            for k in 0..steps {
+                let (a, b) = (-wdt * r - ldt * v, wdt * v);
+                vh += a;
+                rh += b;
+                v = vh + 0.5 * a;
+                r = rh + 0.5 * b;
+                if k + 1 == steps / 2 {
+                    mid = vh.hypot(rh);
+                }
+            }
+            (vh.hypot(rh) / mid).powf(1.0 / (steps - steps / 2) as f64) - 1.0
+        };
+        let lambda_dt = 0.016;
+        let below = growth(0.4, lambda_dt, 20_000);
+        let at_cap = growth(PORE_COUPLING_MAX_OMEGA_DT, lambda_dt, 4_000);
+        // measured −9.0·10⁻⁴ and +1.56·10⁻²; 5 % on the stated figure, as the test above
+        assert!(below < 0.0, "ω Δt = 0.4: grows by {below} per step");
+        assert!((at_cap / 1.6e-2 - 1.0).abs() < 0.05, "ω Δt = 0.5: {at_cap} per step");
     }
 }
