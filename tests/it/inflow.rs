@@ -87,20 +87,51 @@ fn nozzle_mass_flux_is_rho_v_w_and_the_jet_holds_together() {
     let expected = rho0 * speed * width; // kg/(m s), per metre of thickness
     let released = (m2 - m1) / (t2 - t1);
     let emitted = (e2 - e1) / (t2 - t1);
-    println!("flux released {released:.4}, emitted {emitted:.4}, expected {expected} kg/(m s)");
-    // Tolerance 2 % (the brief); the row bookkeeping is exact to one row (ρ₀ W dx = 0.1 kg/m
-    // over 0.14 kg/m passed in 70 ms would be 0.07 %... one row of 4 particles is 0.1 kg/m).
-    assert!((released / expected - 1.0).abs() < 0.02, "released flux {released} vs {expected}");
-    assert!((emitted / expected - 1.0).abs() < 0.02, "emitted flux {emitted} vs {expected}");
-    // Not blown apart at birth: every jet particle stays within the nozzle's width (+ dx/2) of
-    // the axis and keeps its speed within 2 %.
+    println!(
+        "flux released {released:.4}, emitted {emitted:.4}, expected {expected} kg/(m s); window {} s, passed {:e} kg/m, dt_max {:?}",
+        t2 - t1,
+        m2 - m1,
+        sim.clock().dt_largest
+    );
+    // The released count is kept in whole rows (ρ₀ W dx = 0.1 kg/m each) and the window
+    // 0.03–0.1 s spans whole row periods dx/V = 2.5 ms: the mass passed is exactly 28 rows (to
+    // round-off; measured 2.8 kg/m to 4·10⁻¹⁵), and the rate is off only by the overshoot of
+    // the window's ends past their target times, less than one step Δt each. Tolerance:
+    // Δt_max/(t₂ − t₁) = 0.115 % (measured −0.034 %: released and emitted 39.9865 kg/(m s)).
+    let rows = ((t2 - t1) * speed / 0.005).round();
+    let passed = rows * rho0 * width * 0.005;
+    assert!(
+        (m2 - m1 - passed).abs() <= 1e-12 * passed,
+        "released {} kg/m over the window, {rows} rows = {passed}",
+        m2 - m1
+    );
+    assert!(
+        (e2 - e1 - passed).abs() <= 1e-12 * passed,
+        "emitted {} kg/m over the window, {rows} rows = {passed}",
+        e2 - e1
+    );
+    let dt_max = sim.clock().dt_largest.map_or(f64::NAN, |d| d.0);
+    let tol = dt_max / (t2 - t1);
+    assert!(
+        (released / expected - 1.0).abs() <= tol,
+        "released flux {released} vs {expected} (tolerance {tol})"
+    );
+    assert!(
+        (emitted / expected - 1.0).abs() <= tol,
+        "emitted flux {emitted} vs {expected} (tolerance {tol})"
+    );
+    // Not blown apart at birth: no force acts in a uniform jet at p = 0 in zero gravity, so
+    // every jet particle keeps the lateral offset it was born at (the outermost of a row of
+    // n = 4 is W/2 − W/(2n) = 7.5 mm from the axis) and the nozzle's velocity, to round-off
+    // (measured: largest |y| 7.5 mm to 2·10⁻¹⁸ m, largest |v − V| exactly 0).
     let ids0 = 16; // the body's 4 x 4 particles come first
     let jet: Vec<_> = sim.particles().into_iter().filter(|p| p.id >= ids0).collect();
     let spread = jet.iter().map(|p| p.x.y.abs()).fold(0.0, f64::max);
     let dv = jet.iter().map(|p| (p.v - DVec2::new(speed, 0.0)).length()).fold(0.0, f64::max);
-    println!("{} jet particles, largest |y| {spread:.5} m, largest |v - V| {dv:.5} m/s", jet.len());
-    assert!(spread <= 0.5 * width + 0.0025, "the jet spread to |y| = {spread} m");
-    assert!(dv < 0.02 * speed, "a jet particle's velocity is off by {dv} m/s");
+    println!("{} jet particles, largest |y| {spread:e} m, largest |v - V| {dv:e} m/s", jet.len());
+    let outer = 0.5 * width - 0.5 * width / 4.0;
+    assert!(spread <= outer * (1.0 + 1e-12), "the jet spread to |y| = {spread} m (rows reach {outer} m)");
+    assert!(dv <= 1e-12 * speed, "a jet particle's velocity is off by {dv} m/s");
 }
 
 #[test]
@@ -110,18 +141,24 @@ fn jet_energy_enters_the_budget() {
     let b = *sim.world.resource::<EnergyBudget>();
     let f = &inflows(&sim).nozzles[0];
     println!(
-        "brought in {:.6e} (kinetic at birth {:.6e}, nozzle work {:.3e}), total {:.6e}, dissipated {:.3e} J/m",
+        "brought in {:e} (kinetic at birth {:e}, nozzle work {:e}), total {:e}, dissipated {:e} J/m",
         b.brought_in,
         f.emitted.energy,
         f.work,
         b.total(),
         b.dissipated()
     );
-    // In zero gravity a free jet keeps its kinetic energy: what came in is what is there,
-    // to 1 % (the artificial viscosity is inactive in a uniform jet).
+    // In zero gravity a free jet keeps its kinetic energy: no force acts in a uniform jet at
+    // p = 0 (the artificial viscosity is inactive without approach), so what came in is what is
+    // there, to round-off (measured: brought in 6.8 J/m = K, dissipated exactly 0).
     assert!(b.brought_in > 0.0);
     assert!((b.brought_in - f.emitted.energy - f.work).abs() <= 1e-12 * b.brought_in);
-    assert!(b.dissipated().abs() < 0.01 * b.brought_in, "dissipated {} of {}", b.dissipated(), b.brought_in);
+    assert!(
+        b.dissipated().abs() <= 1e-12 * b.brought_in,
+        "dissipated {} of {}",
+        b.dissipated(),
+        b.brought_in
+    );
 }
 
 #[test]

@@ -17,9 +17,15 @@ use terrasph::engine::*;
 const DX: f64 = 0.01;
 /// Simulated time of every run \[s\].
 const T_END: f64 = 0.02;
-/// The energy may exceed what entered by at most this fraction of it (the leap-frog's kinetic
-/// energy at vⁿ is a half-step estimate; an excess is a scheme creating energy).
-const ENERGY_TOLERANCE: f64 = 0.01;
+/// The energy may exceed what entered by at most this fraction of it. The validation plan
+/// (validation/README.md, case 9) says "never above"; the scheme's measured excess sets the
+/// scale instead: at most 1.08·10⁻⁴ of what entered (dry soil at 1 m/s; 1.97·10⁻⁵ saturated at
+/// 1 m/s, 1.6·10⁻⁷ or less at 25 and 100 m/s; measured 2026-12-17). At 1 and 25 m/s the
+/// largest excess falls within the first ten steps (t ≤ 4·10⁻⁵ s), while the scene starts to
+/// move from rest and nothing has been dissipated yet: a start-up transient of the time
+/// integration (its mechanism not investigated further); at 100 m/s near t = 0.9 ms. Tolerance 2·10⁻⁴, about twice that; a larger excess is the scheme
+/// creating energy.
+const ENERGY_TOLERANCE: f64 = 2e-4;
 
 struct Outcome {
     depth: f64,
@@ -36,12 +42,15 @@ fn run(file: &str, v: f64) -> Outcome {
     let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
     let mut sim = common::build(file, &sets);
     sim.record_probes(0.002);
-    let mut excess = f64::NEG_INFINITY;
+    let (mut excess, mut excess_at) = (f64::NEG_INFINITY, (0.0, 0));
     while sim.finished().is_none() {
         sim.step().unwrap_or_else(|e| panic!("{file} at {v} m/s: {e}"));
         let b = *sim.world.resource::<EnergyBudget>();
         let entered = b.initial + b.brought_in - b.taken_out;
-        excess = excess.max((b.total() - entered) / entered.abs());
+        let e = (b.total() - entered) / entered.abs();
+        if e > excess {
+            (excess, excess_at) = (e, (sim.clock().time, sim.clock().step));
+        }
     }
     let b = *sim.world.resource::<EnergyBudget>();
     let last = sim.probe_history().last().unwrap().clone();
@@ -50,7 +59,8 @@ fn run(file: &str, v: f64) -> Outcome {
     }
     eprintln!(
         "{file} at {v} m/s: {} steps, crater depth {:.4} m, width {:.3} m, eroded {:.3} kg/m, lifted {:.3} kg/m; \
-         vmax water {:.2} soil {:.2} m/s; energy excess {:.2e} of what entered, brought in {:.3} J/m, dissipated {:.3} J/m",
+         vmax water {:.2} soil {:.2} m/s; energy excess {:.2e} of what entered (largest at t = {:.2e} s, step {}), \
+         brought in {:.3} J/m, dissipated {:.3} J/m",
         sim.clock().step,
         last[1],
         last[2],
@@ -59,6 +69,8 @@ fn run(file: &str, v: f64) -> Outcome {
         last[5],
         last[6],
         excess,
+        excess_at.0,
+        excess_at.1,
         b.brought_in,
         b.dissipated()
     );

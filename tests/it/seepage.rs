@@ -59,6 +59,16 @@ fn mean_velocity(sim: &mut Simulation<DVec2>, m: u16) -> DVec2 {
     ps.iter().fold(DVec2::ZERO, |a, p| a + p.v) / ps.len() as f64
 }
 
+/// Case 7 in the periodic cell (`permeameter.ron`): an **implementation check**, not a
+/// validation of Darcy's law. The cell imposes the mean gradient i on a held, uniform mixture,
+/// so the steady state is that of the coded drag law n γ_w i = C (v_w − v_s), C = n² γ_w/k
+/// (docs/physics.md, Eq. 35 in its Fix form), whose solution q = n (v_w − v_s) = k i holds by
+/// construction (the core unit test `a_uniform_mixture_gets_the_continuum_accelerations`
+/// shows it without SPH). What this test adds is that the SPH sums, the hold and the periodic
+/// cell reach that steady state (measured 2026-12-17: 0.01 % and 0.02 % here at dx = 5 mm;
+/// 0.007 % and 0.036 % at dx = 2.5 mm in `terrasph validate seepage`). The
+/// check with real boundaries, where i comes from the heads the flow itself sets up, is
+/// `inflow::constant_head_permeameter_gives_darcy_discharge`.
 #[test]
 fn case7_darcy_discharge_equals_k_i_for_two_permeabilities() {
     let (n, i) = (0.4, 0.5);
@@ -71,7 +81,8 @@ fn case7_darcy_discharge_equals_k_i_for_two_permeabilities() {
         let q = n * (vw - vs);
         let err = (q.x - k * i).abs() / (k * i);
         eprintln!(
-            "case 7: k = {k:e} m/s, i = {i}: q = {:.4e} m/s (k i = {:.4e}), error {:.2} %, q_y = {:.1e}; dt_min {:?}",
+            "case 7, periodic cell (steady state of the coded drag law, an implementation check): \
+             k = {k:e} m/s, i = {i}: q = {:.4e} m/s (k i = {:.4e}), error {:.2} %, q_y = {:.1e}; dt_min {:?}",
             q.x,
             k * i,
             100.0 * err,

@@ -77,7 +77,11 @@ fn column_collapse_keeps_its_height_at_the_wall() {
 /// Validation case 4 asks for the failure surface within 5° of Rankine's 45° + φ/2 = 54.9°, an
 /// associated-flow result: Drucker–Prager with ψ = φ gives it (measured at the onset,
 /// t = 0.05 s, dx = 5 mm: 55.8°); the paper's non-dilatant Mohr–Coulomb return (ψ = 0) gives
-/// Roscoe's shallower 45° + ψ/2 (measured 45.8°).
+/// Roscoe's shallower 45° + ψ/2 = 45° (measured 45.8°), checked within 2°: the angle is a
+/// least-squares line through one point per initial row (20 rows), each on the dx lattice, and
+/// moving one end row's point by one spacing turns the line by about 0.4° at 45°, so 2° is five
+/// such lattice steps (the 5° of the Rankine check would not tell 45° + ψ/2 from
+/// 45° + φ/2 − 5° = 49.9°).
 #[test]
 fn column_collapse_fails_at_the_rankine_angle_with_associated_flow() {
     let angle = |sets: &[&str]| {
@@ -93,10 +97,15 @@ fn column_collapse_fails_at_the_rankine_angle_with_associated_flow() {
         angle(&["materials.bars.yield_criterion=DruckerPrager", "materials.bars.dilatancy_angle=19.8"]);
     let non_dilatant = angle(&[]);
     eprintln!(
-        "failure angle at onset: ψ = φ {associated:.1}°, ψ = 0 {non_dilatant:.1}° (Rankine {rankine:.1}°)"
+        "failure angle at onset: ψ = φ {associated:.2}°, ψ = 0 {non_dilatant:.2}° (Rankine {rankine:.1}°, Roscoe 45°)"
     );
     assert!((associated - rankine).abs() <= 5.0, "failure angle {associated:.1}° with ψ = φ");
     assert!(non_dilatant < associated - 5.0, "ψ = 0 gives {non_dilatant:.1}°, ψ = φ {associated:.1}°");
+    let roscoe = 45.0 + 0.0 / 2.0; // 45° + ψ/2 with ψ = 0
+    assert!(
+        (non_dilatant - roscoe).abs() <= 2.0,
+        "failure angle {non_dilatant:.1}° with ψ = 0, Roscoe {roscoe}°"
+    );
 }
 
 /// Largest displacement over all soil particles after `t_settle` up to the end, and since the
