@@ -49,11 +49,17 @@ pub enum Command {
         after_help = "Example:\n  terrasph check assets/scenarios/dam_break.ron --set resolution.dx=0.02"
     )]
     Check(CheckArgs),
-    /// Run the validation cases of VALIDATION.md at full resolution and write a report.
+    /// Run the validation cases of validation/README.md at full resolution and write a report.
     ///
     /// Writes report.md, results.json and one SVG figure per case into the output folder and
     /// prints the table of checks. Exit status 0 if every check passes, 1 if any fails.
-    /// The full set takes several minutes.
+    /// Progress goes to stderr: case i of n, and each run's simulated time and ETA (a bar on a
+    /// terminal, a line every 5 s otherwise).
+    ///
+    /// Without a CASE it runs all seven, about 1 h 50 min on 2 cores. Measured 2026-12-16 on
+    /// the project's 2-core machine: hydrostatic 47 s, dam-break 2 min 08 s, poiseuille 12 s
+    /// (these three on 1 thread), column-collapse 28 min, slope-and-cut 7 min 30 s, seepage
+    /// 15 min, jet 57 min (2 threads).
     #[command(after_help = "Example:\n  terrasph validate dam-break --out validation/report")]
     Validate(ValidateArgs),
     /// Run a case over a grid of numerical knobs: error against wall time.

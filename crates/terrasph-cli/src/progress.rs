@@ -51,6 +51,7 @@ pub struct Progress {
     start: Instant,
     last_report: Instant,
     bar: Option<ProgressBar>,
+    label: Option<String>,
 }
 
 impl Progress {
@@ -66,7 +67,14 @@ impl Progress {
             bar
         });
         let now = Instant::now();
-        Progress { mode, end_time, particles, start: now, last_report: now, bar }
+        Progress { mode, end_time, particles, start: now, last_report: now, bar, label: None }
+    }
+
+    /// The same reporter with `label` in front of every line and of the bar's message (which
+    /// run of several this is, as `terrasph validate` shows it).
+    pub fn with_label(mut self, label: impl Into<String>) -> Progress {
+        self.label = Some(label.into());
+        self
     }
 
     /// Reports the clock after a step, if a report is due.
@@ -81,12 +89,13 @@ impl Progress {
         }
         self.last_report = now;
         let status = Status::new(clock, self.end_time, self.particles, now.duration_since(self.start));
+        let label = self.label.as_deref().map(|l| format!("{l}: ")).unwrap_or_default();
         match &self.bar {
             Some(bar) => {
                 bar.set_position((status.fraction * BAR_LENGTH as f64).round() as u64);
-                bar.set_message(status.bar_message());
+                bar.set_message(format!("{label}{}", status.bar_message()));
             }
-            None => tracing::info!("{}", status.log_line()),
+            None => tracing::info!("{label}{}", status.log_line()),
         }
     }
 

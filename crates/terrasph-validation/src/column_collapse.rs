@@ -20,7 +20,7 @@ use terrasph_engine::{MaterialId, SimConfig, Simulation};
 
 use crate::report::{CaseReport, Check, RunInfo, Table, Verdict};
 use crate::svg::{LegendAt, Marker, PALETTE, Plot};
-use crate::{Case, RunSpec, ValidationError, sig};
+use crate::{Case, Event, RunSpec, ValidationError, sig};
 
 /// Initial column length L₀ \[m\].
 pub const L0: f64 = 0.2;
@@ -204,7 +204,7 @@ fn collapse(
     a: f64,
     dx: f64,
     params: Params,
-    progress: &mut dyn FnMut(&str),
+    progress: &mut dyn FnMut(Event<'_>),
 ) -> Result<(Collapse, RunInfo), ValidationError> {
     let (spec, _end, phi) = spec(a, dx, params);
     let mut sim: Simulation<DVec2> = spec.build()?;
@@ -247,7 +247,7 @@ pub fn power_exponent(pts: &[(f64, f64)]) -> f64 {
 }
 
 /// Run case 4 and write the profile figures into `out`.
-pub fn run(out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, ValidationError> {
+pub fn run(out: &Path, progress: &mut dyn FnMut(Event<'_>)) -> Result<CaseReport, ValidationError> {
     let mut runs = Vec::new();
     let (bui, info) = collapse(0.5, DX_FINE, Params::Bui, progress)?;
     runs.push(info);

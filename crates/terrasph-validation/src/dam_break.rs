@@ -19,7 +19,7 @@ use terrasph_engine::probes::ProbeSet;
 use crate::data::{RefSeries, interp, read_series};
 use crate::report::{CaseReport, Check, Table, Verdict};
 use crate::svg::{LegendAt, Marker, PALETTE, Plot};
-use crate::{Case, RunSpec, ValidationError, data_path, sig, sig_trim};
+use crate::{Case, Event, RunSpec, ValidationError, data_path, sig, sig_trim};
 
 /// Column width L \[m\].
 pub const L: f64 = 0.146;
@@ -113,7 +113,7 @@ pub fn judge(l_over_dx: u32, dx: f64, series: Vec<(f64, f64)>, ko: &[(f64, f64)]
 }
 
 /// Run case 2 and write `dam_break_front.svg` and `.png` into `out`.
-pub fn run(out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, ValidationError> {
+pub fn run(out: &Path, progress: &mut dyn FnMut(Event<'_>)) -> Result<CaseReport, ValidationError> {
     let ko: RefSeries = read_series(&data_path(KO_FILE))?;
     let mm: RefSeries = read_series(&data_path(MM_FILE))?;
     let ts = time_scale();

@@ -15,7 +15,7 @@ use terrasph_engine::{SimConfig, Simulation};
 
 use crate::report::{CaseReport, Check, Verdict};
 use crate::svg::{LegendAt, Marker, PALETTE, Plot};
-use crate::{Case, RunSpec, ValidationError, sig};
+use crate::{Case, Event, RunSpec, ValidationError, sig};
 
 /// The tank of case 1: water `fill_height` deep between walls at x = 0 and x = `width`, on a
 /// floor at y = 0.
@@ -208,7 +208,7 @@ pub struct SpeedSample {
 }
 
 /// Run case 1 and write `hydrostatic_pressure.svg` and `.png` into `out`.
-pub fn run(out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, ValidationError> {
+pub fn run(out: &Path, progress: &mut dyn FnMut(Event<'_>)) -> Result<CaseReport, ValidationError> {
     let tank = Tank::CASE_1;
     let spec = RunSpec {
         label: "dx = 0.02 m".into(),

@@ -22,7 +22,7 @@ use terrasph_engine::{EnergyBudget, Simulation};
 use terrasph_render::{RenderOptions, render, write_png};
 
 use crate::report::{CaseReport, Check, RunInfo, Table, Verdict};
-use crate::{Case, RunSpec, ValidationError, sig};
+use crate::{Case, Event, RunSpec, ValidationError, sig};
 
 /// Jet speeds \[m/s\] (the paper ran 1 to 100 m/s).
 pub const SPEEDS: [f64; 3] = [1.0, 25.0, 100.0];
@@ -31,8 +31,14 @@ pub const T_END: f64 = 0.1;
 /// Times of the pictures \[s\].
 pub const PICTURE_TIMES: [f64; 4] = [0.01, 0.02, 0.05, 0.1];
 /// Largest excess of K + P + E over what entered, as a fraction of what entered (K₀ + E₀ +
-/// brought in − taken out): ours, VALIDATION.md says "never above".
-pub const ENERGY_TOLERANCE: f64 = 0.01;
+/// brought in − taken out). validation/README.md says "never above"; the scheme's measured
+/// excess sets the scale instead: at most 1.12·10⁻⁴ in the six runs of 2026-12-16 (dry soil at
+/// 1 m/s; 1.85·10⁻⁵ saturated at 1 m/s, under 2·10⁻⁷ at 25 and 100 m/s:
+/// `validation/report-jet/report.md`). In the coarse runs of `tests/it/jet.rs` the largest
+/// excess (1.08·10⁻⁴, the same run) falls within the first ten steps, a start-up transient of
+/// the time integration. Tolerance 2·10⁻⁴, about twice the measured excess; more is the scheme
+/// creating energy.
+pub const ENERGY_TOLERANCE: f64 = 2e-4;
 /// Probe sampling interval \[s\].
 pub const PROBE_EVERY: f64 = 0.001;
 
@@ -90,7 +96,7 @@ pub fn run_one(
     dx: f64,
     end: f64,
     out: Option<&Path>,
-    progress: &mut dyn FnMut(&str),
+    progress: &mut dyn FnMut(Event<'_>),
 ) -> Result<(JetRun, RunInfo), ValidationError> {
     let spec = RunSpec {
         label: format!("{} at {speed} m/s", scene.0),
@@ -100,7 +106,7 @@ pub fn run_one(
     let mut sim: Simulation<DVec2> = spec.build()?;
     sim.record_probes(PROBE_EVERY);
     let particles0 = sim.particle_count();
-    progress(&format!("jet {}: {particles0} particles to t = {end} s", spec.label));
+    progress(Event::RunStarted { case: Case::Jet, label: &spec.label, particles: particles0, end_time: end });
     let start = Instant::now();
     let mut run = JetRun { scene: scene.0.into(), speed, ..JetRun::default() };
     let mut pictures = PICTURE_TIMES.iter().copied().filter(|&t| t <= end + 1e-12).peekable();
@@ -110,7 +116,6 @@ pub fn run_one(
         ..RenderOptions::default()
     };
     opts.width = 640;
-    let mut next_report = 0.1;
     while sim.finished().is_none() {
         if let Err(e) = sim.step() {
             run.failure = Some(e.to_string());
@@ -133,18 +138,7 @@ pub fn run_one(
             write_png(&path, &image)
                 .map_err(|e| ValidationError::Setup(format!("picture {}: {e}", path.display())))?;
         }
-        if t >= next_report * end {
-            progress(&format!(
-                "jet {}: {:3.0} % (t = {t:.4} s, {} steps, {:.0} s)",
-                spec.label,
-                100.0 * t / end,
-                sim.clock().step,
-                start.elapsed().as_secs_f64()
-            ));
-            while next_report * end <= t {
-                next_report += 0.1;
-            }
-        }
+        progress(Event::Stepped { clock: sim.clock() });
     }
     let b = *sim.world.resource::<EnergyBudget>();
     run.time = sim.clock().time;
@@ -165,11 +159,12 @@ pub fn run_one(
         simulated_time: clock.time,
         wall_time: start.elapsed().as_secs_f64(),
     };
+    progress(Event::RunFinished { info: &info });
     Ok((run, info))
 }
 
 /// Run case 9 at the paper's resolution.
-pub fn run(out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, ValidationError> {
+pub fn run(out: &Path, progress: &mut dyn FnMut(Event<'_>)) -> Result<CaseReport, ValidationError> {
     let dx = 0.005;
     let mut runs = Vec::new();
     let mut results: Vec<JetRun> = Vec::new();

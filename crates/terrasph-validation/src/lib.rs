@@ -1,9 +1,9 @@
-//! terrasph-validation: the full variants of the validation cases of `VALIDATION.md`.
+//! terrasph-validation: the full variants of the validation cases of `validation/README.md`.
 //!
 //! Each case loads a shipped scenario (`assets/scenarios/*.ron`) with `--set`-style
 //! overrides, runs it at the resolutions the case asks for, measures its observable and
 //! compares it with the reference (experimental data in `validation/data/`, or an analytic
-//! solution) under the tolerance of `VALIDATION.md`. [`run`] runs a list of cases and writes
+//! solution) under the tolerance of `validation/README.md`. [`run`] runs a list of cases and writes
 //! `report.md`, `results.json` and one SVG figure per case into an output folder; the
 //! `terrasph validate` command is a thin wrapper around it.
 //!
@@ -29,12 +29,12 @@ use std::time::Instant;
 
 use glam::DVec2;
 use serde::Serialize;
-use terrasph_engine::Simulation;
 use terrasph_engine::from_scenario::scene_from_scenario;
+use terrasph_engine::{SimClock, Simulation};
 
 pub use report::{CaseReport, Check, Report, RunInfo, Table, Verdict};
 
-/// A validation case (numbered as in `VALIDATION.md`).
+/// A validation case (numbered as in `validation/README.md`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Case {
@@ -85,6 +85,23 @@ impl Case {
         Case::ALL.iter().map(|c| c.name()).collect()
     }
 
+    /// Wall time of the case's full run as measured on the project's 2-core machine on
+    /// 2026-12-16 \[s\]: the sums of the run times in the reports `validation/report*/report.md`
+    /// (soil, seepage and the jet on 2 threads; the water cases on 1 thread, `RAYON_NUM_THREADS=1`,
+    /// 3 min 08 s together). A guide for the user, printed when the case starts; the help of
+    /// `terrasph validate` states the same figures.
+    pub fn measured_wall_time(self) -> f64 {
+        match self {
+            Case::Hydrostatic => 47.0,
+            Case::DamBreak => 128.0,
+            Case::Poiseuille => 12.0,
+            Case::ColumnCollapse => 1670.0,
+            Case::SlopeAndCut => 451.0,
+            Case::Seepage => 911.0,
+            Case::Jet => 3391.0,
+        }
+    }
+
     /// The title in the report.
     pub fn title(self) -> &'static str {
         match self {
@@ -99,6 +116,51 @@ impl Case {
             }
         }
     }
+}
+
+/// What a validation reports while it runs, to the `progress` callback of [`run`] and of each
+/// case's `run`. A run is one simulation ([`RunSpec`]); a case runs several.
+#[derive(Clone, Copy, Debug)]
+pub enum Event<'a> {
+    /// Case `index` (from 1) of `count` starts.
+    CaseStarted {
+        /// The case.
+        case: Case,
+        /// Its place in the list, from 1.
+        index: usize,
+        /// How many cases the list holds.
+        count: usize,
+    },
+    /// A run starts.
+    RunStarted {
+        /// The case it belongs to.
+        case: Case,
+        /// Its label in the report.
+        label: &'a str,
+        /// Particles, wall particles included.
+        particles: usize,
+        /// Simulated time it runs to \[s\].
+        end_time: f64,
+    },
+    /// The run took a step: its clock after the step.
+    Stepped {
+        /// The run's clock.
+        clock: &'a SimClock,
+    },
+    /// The run ended (its end time, or a failure the case reports).
+    RunFinished {
+        /// What it cost.
+        info: &'a RunInfo,
+    },
+    /// The case is done.
+    CaseFinished {
+        /// The case.
+        case: Case,
+        /// Whether all its checks pass.
+        passed: bool,
+        /// Wall time of the whole case \[s\].
+        wall_time: f64,
+    },
 }
 
 impl std::fmt::Display for Case {
@@ -208,13 +270,13 @@ impl RunSpec {
             .map_err(|source| ValidationError::Build { scenario: path.display().to_string(), source })
     }
 
-    /// Run `sim` to its end time, reporting progress every tenth of it; returns what the run
-    /// cost.
+    /// Run `sim` to its end time, reporting the start, every step and the end to `progress`
+    /// ([`Event`]); returns what the run cost.
     pub fn run(
         &self,
         case: Case,
         sim: &mut Simulation<DVec2>,
-        progress: &mut dyn FnMut(&str),
+        progress: &mut dyn FnMut(Event<'_>),
     ) -> Result<RunInfo, ValidationError> {
         self.run_sampled(case, sim, progress, f64::INFINITY, &mut |_| {})
     }
@@ -225,65 +287,62 @@ impl RunSpec {
         &self,
         case: Case,
         sim: &mut Simulation<DVec2>,
-        progress: &mut dyn FnMut(&str),
+        progress: &mut dyn FnMut(Event<'_>),
         every: f64,
         sample: &mut dyn FnMut(&mut Simulation<DVec2>),
     ) -> Result<RunInfo, ValidationError> {
         let end = sim.end_time;
         let particles = sim.particle_count();
-        progress(&format!("{case} {}: {particles} particles to t = {end:.4} s", self.label));
+        progress(Event::RunStarted { case, label: &self.label, particles, end_time: end });
         let start = Instant::now();
         let failed = |source| ValidationError::Run { run: format!("{case} {}", self.label), source };
-        let (mut next_report, mut next_sample) = (0.1, 0.0);
+        let mut next_sample = 0.0;
         if every.is_finite() {
             sample(sim);
             next_sample = every;
         }
         while sim.finished().is_none() {
             sim.step().map_err(failed)?;
-            let (time, step) = (sim.clock().time, sim.clock().step);
+            let time = sim.clock().time;
             if every.is_finite() && time >= next_sample * (1.0 - 1e-9) {
                 sample(sim);
                 while next_sample <= time * (1.0 + 1e-9) {
                     next_sample += every;
                 }
             }
-            if time >= next_report * end {
-                progress(&format!(
-                    "{case} {}: {:3.0} % (t = {time:.4} s, {step} steps, {:.0} s)",
-                    self.label,
-                    100.0 * time / end,
-                    start.elapsed().as_secs_f64()
-                ));
-                while next_report * end <= time {
-                    next_report += 0.1;
-                }
-            }
+            progress(Event::Stepped { clock: sim.clock() });
         }
         sim.flush().map_err(failed)?;
         let wall_time = start.elapsed().as_secs_f64();
         let clock = sim.clock();
-        Ok(RunInfo {
+        let info = RunInfo {
             label: self.label.clone(),
             command: self.command(),
             particles,
             steps: clock.step,
             simulated_time: clock.time,
             wall_time,
-        })
+        };
+        progress(Event::RunFinished { info: &info });
+        Ok(info)
     }
 }
 
 /// Run `cases` in order, write `report.md`, `results.json` and the figures into `out`
-/// (created if missing), and return the report. `progress` receives one-line messages
-/// while the runs go.
-pub fn run(cases: &[Case], out: &Path, mut progress: impl FnMut(&str)) -> Result<Report, ValidationError> {
+/// (created if missing), and return the report. `progress` receives every case's and run's
+/// start and end, and every step ([`Event`]).
+pub fn run(
+    cases: &[Case],
+    out: &Path,
+    mut progress: impl FnMut(Event<'_>),
+) -> Result<Report, ValidationError> {
     let start = Instant::now();
     std::fs::create_dir_all(out)
         .map_err(|error| terrasph_io::OutputError::CreateDir { path: out.to_path_buf(), error })?;
     let mut reports = Vec::new();
-    for &case in cases {
-        progress(&format!("{case}: starting"));
+    for (k, &case) in cases.iter().enumerate() {
+        progress(Event::CaseStarted { case, index: k + 1, count: cases.len() });
+        let case_start = Instant::now();
         let r = match case {
             Case::DamBreak => dam_break::run(out, &mut progress)?,
             Case::Hydrostatic => hydrostatic::run(out, &mut progress)?,
@@ -293,7 +352,11 @@ pub fn run(cases: &[Case], out: &Path, mut progress: impl FnMut(&str)) -> Result
             Case::Seepage => seepage::run(out, &mut progress)?,
             Case::Jet => jet::run(out, &mut progress)?,
         };
-        progress(&format!("{case}: {}", if r.passed { "pass" } else { "FAIL" }));
+        progress(Event::CaseFinished {
+            case,
+            passed: r.passed,
+            wall_time: case_start.elapsed().as_secs_f64(),
+        });
         reports.push(r);
     }
     let mut command = String::from("terrasph validate");

@@ -18,8 +18,8 @@ use terrasph_engine::inflow::Inflows;
 use terrasph_engine::simulation::ParticleState;
 use terrasph_engine::{MaterialId, MaterialRegistry, Simulation};
 
-use crate::ValidationError;
 use crate::seepage::{G0, N, RHO_W};
+use crate::{Event, ValidationError};
 
 /// The slab's upstream and downstream faces \[m\].
 pub const SLAB: (f64, f64) = (0.075, 0.125);
@@ -193,7 +193,7 @@ pub const SAMPLE_EVERY: f64 = 0.002;
 pub fn run(
     k: f64,
     dx: f64,
-    progress: &mut dyn FnMut(&str),
+    progress: &mut dyn FnMut(Event<'_>),
 ) -> Result<(HeadPermeameter, crate::report::RunInfo), ValidationError> {
     let end = end_time(k);
     let spec = crate::RunSpec {

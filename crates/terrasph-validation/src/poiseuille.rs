@@ -13,7 +13,7 @@ use terrasph_engine::{SimConfig, Simulation};
 
 use crate::report::{CaseReport, Check, RunInfo, Verdict};
 use crate::svg::{LegendAt, Marker, PALETTE, Plot};
-use crate::{Case, RunSpec, ValidationError, sig};
+use crate::{Case, Event, RunSpec, ValidationError, sig};
 
 /// Channel width L \[m\] (walls at y = 0 and y = L in `poiseuille.ron`).
 pub const WIDTH: f64 = 1.0e-3;
@@ -129,7 +129,7 @@ pub fn order(coarse: f64, fine: f64) -> f64 {
 }
 
 /// Run case 3 and write `poiseuille_profile.svg` and `.png` into `out`.
-pub fn run(out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, ValidationError> {
+pub fn run(out: &Path, progress: &mut dyn FnMut(Event<'_>)) -> Result<CaseReport, ValidationError> {
     let end = format!("time.end={T_END}");
     let specs = [
         RunSpec {

@@ -5,8 +5,13 @@
 //!   row, vertical effective stress σ′_v = γ′ z, γ′ = (1 − n)(ρ_s − ρ_w) g, within 10 % of its
 //!   base value (row averages over the last 0.1 s of 0.3 s);
 //! - 7, `permeameter.ron`: Darcy discharge q = n (v̄_w − v̄_s) = k i within 10 % for
-//!   k = 10⁻³ and 10⁻² m/s; and the same with real boundaries, `permeameter_head.ron` (a
-//!   constant-head reservoir and an overflow, [`crate::permeameter`]);
+//!   k = 10⁻³ and 10⁻² m/s in the periodic cell. This part is an **implementation check**, not
+//!   a validation of Darcy's law: the cell imposes i on a held uniform mixture, whose steady
+//!   state is that of the coded drag n γ_w i = C (v_w − v_s), C = n² γ_w/k (docs/physics.md,
+//!   Eq. 35 in its Fix form), so q = k i by construction; the run shows that the SPH sums, the
+//!   hold and the periodic cell reach it. The validation is the same with real boundaries,
+//!   `permeameter_head.ron` (a constant-head reservoir and an overflow, i from the heads the
+//!   flow sets up, [`crate::permeameter`]);
 //! - 8, `upward_seepage.ron`: the upward gradient across the sand is raised in steps of
 //!   [`STEP_RATIO`] i_c from [`FIRST_RATIO`] i_c, [`STEP_TIME`] s each; the block lifts when its
 //!   mean upward speed over the second half of a step exceeds [`LIFT_SPEED`]; the critical
@@ -21,7 +26,7 @@ use terrasph_engine::seepage::SeepageMaterials;
 use terrasph_engine::{InitialPosition, MaterialId, Position, Pressure, Simulation, Stress};
 
 use crate::report::{CaseReport, Check, RunInfo, Table, Verdict};
-use crate::{Case, RunSpec, ValidationError, sig};
+use crate::{Case, Event, RunSpec, ValidationError, sig};
 
 /// Spacing of the full runs \[m\].
 pub const DX: f64 = 0.0025;
@@ -98,7 +103,7 @@ pub fn rows(sim: &mut Simulation<DVec2>, dx: f64) -> (Vec<(f64, f64)>, Vec<(f64,
     (avg(water), avg(soil))
 }
 
-fn column(progress: &mut dyn FnMut(&str)) -> Result<(ColumnResult, RunInfo), ValidationError> {
+fn column(progress: &mut dyn FnMut(Event<'_>)) -> Result<(ColumnResult, RunInfo), ValidationError> {
     let spec = RunSpec {
         label: "case 6, dx = 2.5 mm".into(),
         scenario: "saturated_column.ron",
@@ -161,7 +166,7 @@ fn mean_velocity(sim: &mut Simulation<DVec2>, m: u16) -> DVec2 {
     ps.iter().fold(DVec2::ZERO, |a, p| a + p.v) / ps.len() as f64
 }
 
-fn darcy(k: f64, progress: &mut dyn FnMut(&str)) -> Result<(DarcyResult, RunInfo), ValidationError> {
+fn darcy(k: f64, progress: &mut dyn FnMut(Event<'_>)) -> Result<(DarcyResult, RunInfo), ValidationError> {
     let i = 0.5;
     let spec = RunSpec {
         label: format!("case 7, k = {k:e} m/s, dx = 2.5 mm"),
@@ -205,7 +210,7 @@ fn imposed_gradient(ratio: f64) -> DVec2 {
     DVec2::new(0.0, -9.81) * RHO_W - DVec2::new(0.0, imposed) * RHO_W * G0
 }
 
-fn upward(progress: &mut dyn FnMut(&str)) -> Result<(Vec<SeepageStep>, RunInfo), ValidationError> {
+fn upward(progress: &mut dyn FnMut(Event<'_>)) -> Result<(Vec<SeepageStep>, RunInfo), ValidationError> {
     let steps = ((LAST_RATIO - FIRST_RATIO) / STEP_RATIO).round() as usize + 1;
     let spec = RunSpec {
         label: "case 8, stepped gradient, dx = 2.5 mm".into(),
@@ -249,7 +254,7 @@ fn upward(progress: &mut dyn FnMut(&str)) -> Result<(Vec<SeepageStep>, RunInfo),
 }
 
 /// Run cases 6–8.
-pub fn run(_out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, ValidationError> {
+pub fn run(_out: &Path, progress: &mut dyn FnMut(Event<'_>)) -> Result<CaseReport, ValidationError> {
     let mut runs = Vec::new();
     let (col, info) = column(progress)?;
     runs.push(info);
@@ -292,7 +297,10 @@ pub fn run(_out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, Va
     ];
     for d in &darcys {
         checks.push(Check::new(
-            format!("7: Darcy discharge q, k = {:e} m/s", d.k),
+            format!(
+                "7: Darcy discharge q, periodic cell (implementation check: steady state of the coded drag law), k = {:e} m/s",
+                d.k
+            ),
             format!("k i = {} m/s", sig(d.k * d.i, 3)),
             format!("{} m/s (across: {} m/s)", sig(d.q.0, 4), sig(d.q.1, 2)),
             format!("{} %", sig(100.0 * d.error, 3)),
@@ -302,7 +310,7 @@ pub fn run(_out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, Va
     }
     for h in &heads {
         checks.push(Check::new(
-            format!("7: Darcy discharge q, constant head, k = {:e} m/s", h.k),
+            format!("7: Darcy discharge q, constant head (validation), k = {:e} m/s", h.k),
             format!("k i = {} m/s, i = (H₁ − H₂)/L = {}", sig(h.k * h.gradient(), 3), sig(h.gradient(), 3)),
             format!("{} m/s", sig(h.q, 4)),
             format!("{} %", sig(100.0 * h.error(), 3)),
@@ -408,7 +416,9 @@ pub fn run(_out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, Va
          particles ρ_w; the soil's stress is the effective stress. Case 6: `saturated_column.ron` \
          (0.1 m of sand, n = 0.4, ρ_s = 2650 kg/m³, water level at the surface) to t = 0.3 s, \
          row averages over the last 0.1 s. Case 7: `permeameter.ron` (held sand, periodic \
-         seepage cell, i = 0.5) for k = 10⁻³ and 10⁻² m/s to t = 0.05 s; and \
+         seepage cell, i = 0.5) for k = 10⁻³ and 10⁻² m/s to t = 0.05 s, an implementation \
+         check (the imposed i on a uniform mixture has the coded drag law's steady state \
+         q = k i by construction; the run shows the SPH sums reach it); and \
          `permeameter_head.ron` (held slab 0.05 m long under a lid between a reservoir held at \
          0.10 m and an overflow at 0.075 m) to t = 0.4 and 0.25 s, means over the last 0.1 s, i \
          from the heads p/γ_w + y of the two reservoirs. Case 8: \

@@ -14,7 +14,7 @@ use serde::Serialize;
 use terrasph_engine::{MaterialId, Simulation};
 
 use crate::report::{CaseReport, Check, RunInfo, Table, Verdict};
-use crate::{Case, RunSpec, ValidationError, sig};
+use crate::{Case, Event, RunSpec, ValidationError, sig};
 
 /// Slope height \[m\] (crest at x = 0.1 m).
 pub const SLOPE_H: f64 = 0.1;
@@ -72,7 +72,7 @@ impl Stability {
 fn measure_run(
     spec: &RunSpec,
     height: f64,
-    progress: &mut dyn FnMut(&str),
+    progress: &mut dyn FnMut(Event<'_>),
 ) -> Result<(Stability, RunInfo), ValidationError> {
     let mut sim: Simulation<DVec2> = spec.build()?;
     let mut settled: Option<Vec<DVec2>> = None;
@@ -123,7 +123,7 @@ fn cut_spec(height: f64, label: String, dx: f64) -> RunSpec {
 }
 
 /// Run case 5.
-pub fn run(_out: &Path, progress: &mut dyn FnMut(&str)) -> Result<CaseReport, ValidationError> {
+pub fn run(_out: &Path, progress: &mut dyn FnMut(Event<'_>)) -> Result<CaseReport, ValidationError> {
     let hc = rankine_hc();
     let mut runs = Vec::new();
     let mut results = Vec::new();

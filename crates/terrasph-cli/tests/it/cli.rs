@@ -113,6 +113,28 @@ fn validate_help_lists_the_cases() {
     assert!(stderr(&out).contains("no-such-case"), "{}", stderr(&out));
 }
 
+/// `terrasph validate` shows its progress on stderr (plain lines here: stderr is a pipe):
+/// which case of how many with its measured time, each run's start (particles, end time) and
+/// end (simulated time, steps). The shortest case, Poiseuille (three runs, about 12 s on one
+/// thread in release), keeps the test to seconds.
+#[test]
+fn validate_shows_its_progress() {
+    let dir = temp_dir("validate");
+    let out = terrasph(["validate", "poiseuille", "--out", dir.to_str().unwrap()]);
+    assert_exit(&out, 0);
+    let err = stderr(&out);
+    for part in [
+        "case 1 of 1: poiseuille (about 12 s on 2 cores)",
+        "[1/1 poiseuille] Morris, 20 across: 520 particles to t = 1 s",
+        "[1/1 poiseuille] Morris, 20 across: done at t = 1.0000 s, 1894 steps",
+        "[1/1 poiseuille] Morris, 40 across: done at t = 1.0000 s",
+        "[1/1 poiseuille] poiseuille: pass in",
+    ] {
+        assert!(err.contains(part), "validate's stderr lacks `{part}`:\n{err}");
+    }
+    assert!(dir.join("report.md").is_file());
+}
+
 #[test]
 fn bad_arguments_exit_2() {
     let out = terrasph(["run", "x.ron", "--threads", "0"]);
