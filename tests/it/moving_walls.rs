@@ -59,10 +59,30 @@ fn gated_dam_break_runs_to_its_end_under_the_rising_gate() {
 /// Expected: the gate holds the column's foot back, so the gated front lags the instant
 /// release at early T. **Known miss** (measured, L/dx = 20): the gated front *leads* from
 /// T = 0.2 to 1.3 (Z 1.172 against 1.099 at T = 0.5, 1.513 against 1.453 at T = 1), and lags
-/// only from T = 1.4 (1.8417 against 1.8426). The water under the gate leaves at once with
-/// the full head while the instant release's foot accelerates from rest; whether the
-/// repulsive gate's tip (Eq. 43 pushes particles radially away from the ghost line's end)
-/// adds to the jet is not yet known. Run with `cargo test --test it moving_walls:: -- --ignored`.
+/// only from T = 1.4 (1.8417 against 1.8426); at L/dx = 40 (`terrasph validate dam-break`) it
+/// leads by as much at T = 1 (1.583 against 1.506) and lags by T = 2 (2.487 against 2.566),
+/// so the lead is not a resolution effect. Cause, measured 2026-12-17 at
+/// L/dx = 20 (variants of `dam_break_gate.ron` by `--set`):
+/// - the rows under the rising tip leave with the column above them still held at its
+///   hydrostatic head, a sluice-gate outflow: at T = 0.1 the bottom particle of the face
+///   moves at 0.54 m/s under a gate lifted at 5 m/s, against 0.20 m/s in the instant release,
+///   whose whole face relaxes at once;
+/// - not the gate's speed or work: lifted at 5 m/s (no net work, −3·10⁻³ J/m) the gated front
+///   leads as much (Z 1.175 at T = 0.5); at 0.5 m/s it lags to T = 0.3 and leads by T = 0.5.
+///   At 1.5 m/s the repulsive line does bring in 0.38 J/m by T = 0.5 (its vertical force,
+///   about 1 % of its normal force, from the ghosts spaced dx/2 and the tip), 14 % of the
+///   instant release's kinetic energy then, but the 5 m/s run shows the lead without it;
+/// - not the wall model: a particle gate (3 layers, moved the same way) leads more (Z 1.115
+///   against 1.026 at T = 0.3), and stops at t = 0.033 s with a particle through it;
+/// - not a stray particle: the leading particle is in the bottom layer, its nearest neighbour
+///   0.5 dx away at T = 0.5; no water passes through the gate above the tip;
+/// - the builder places the repulsive line dx/2 beyond the column's face (first row at
+///   r₀ = dx from it, docs/physics.md Eq. 43): the face is free for the first steps, as in the
+///   instant release (identical face velocity after 5 steps).
+///
+/// So the model computes a sluice-gate start that the check's premise does not allow for;
+/// whether the experiments' gated front lags at early T was not checked against their data.
+/// Run with `cargo test --test it moving_walls:: -- --ignored`.
 #[test]
 #[ignore]
 fn gated_front_lags_the_instant_release_at_early_t() {
