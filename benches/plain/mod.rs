@@ -1,6 +1,6 @@
-//! The same whole step as the ECS schedule, on plain vectors (DESIGN.md, Performance shape:
+//! The same whole step as the ECS schedule, on plain vectors (the first design asked for it:
 //! "keep one benchmark that runs the same whole step on plain vectors, so the ECS overhead
-//! stays a measured number").
+//! stays a measured number"; the figures are in `benches/README.md`).
 //!
 //! State lives in `Vec`s indexed by particle id. Each step does what the schedule of a
 //! water + particle-wall scene does, stage by stage and with the same rayon loops:

@@ -1,8 +1,8 @@
-//! Validation case 2 (VALIDATION.md): dam break, coarse variant (L/dx = 30; set LDX to change).
+//! Validation case 2 (docs/validation-plan.md): dam break, coarse variant (L/dx = 30; set LDX to change).
 //! At L/dx = 20 the front lags Koshizuka & Oka by up to 0.4 % for T < 0.75 (it starts half a
 //! spacing behind the column edge), so the coarse test runs at 30.
 //! The front must lie between the Koshizuka & Oka (1996) value and 25 % above it for
-//! 0.7 ≤ T ≤ 2.5 (SPH runs ahead of the experiment; VALIDATION.md explains why).
+//! 0.7 ≤ T ≤ 2.5 (SPH runs ahead of the experiment; docs/validation-plan.md explains why).
 
 use crate::common;
 

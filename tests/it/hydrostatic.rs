@@ -1,4 +1,4 @@
-//! Validation case 1 (VALIDATION.md): still water at rest in a tank, coarse variant.
+//! Validation case 1 (docs/validation-plan.md): still water at rest in a tank, coarse variant.
 //! The measures are those of the full variant (`terrasph validate hydrostatic`), shared from
 //! `terrasph_validation::hydrostatic`.
 

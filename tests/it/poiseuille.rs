@@ -1,4 +1,4 @@
-//! Validation case 3 (VALIDATION.md): Poiseuille flow (Morris, Fox & Zhu 1997).
+//! Validation case 3 (docs/validation-plan.md): Poiseuille flow (Morris, Fox & Zhu 1997).
 //! The steady profile u(y) = F/(2ν) y (L − y) must hold within 5 % of its maximum at every y.
 
 use crate::common;

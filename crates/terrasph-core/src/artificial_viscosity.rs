@@ -22,7 +22,7 @@ impl ArtificialViscosity {
         let phi = h_bar * vx.min(0.0) / (r2 + EPS * h_bar * h_bar);
         (-self.alpha * c_bar * phi + self.beta * phi * phi) / rho_bar
     }
-    /// Largest |φ| a pair may reach enters Monaghan's safer CFL (PHYSICS.md, time step).
+    /// Largest |φ| a pair may reach enters Monaghan's safer CFL (docs/physics.md, time step).
     pub fn is_off(&self) -> bool {
         self.alpha == 0.0 && self.beta == 0.0
     }

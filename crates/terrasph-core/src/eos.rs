@@ -38,7 +38,7 @@ impl Tait {
         self.p_min > f64::NEG_INFINITY
     }
     /// Density for a given pressure, the inverse of Eq. 24 \[kg/m³\]; used to start water
-    /// from the hydrostatic density ρ(z) for p = ρ₀ g z (PHYSICS.md, Water).
+    /// from the hydrostatic density ρ(z) for p = ρ₀ g z (docs/physics.md, Water).
     #[inline]
     pub fn density(&self, p: f64) -> f64 {
         self.rho0 * (1.0 + p / self.b).max(1e-12).powf(1.0 / self.gamma)
@@ -60,7 +60,7 @@ fn pow(x: f64, e: f64) -> f64 {
     if e.fract() == 0.0 && e.abs() <= 64.0 { x.powi(e as i32) } else { x.powf(e) }
 }
 
-/// Inputs of the sound-speed rule of PHYSICS.md (Fix on Eq. 25).
+/// Inputs of the sound-speed rule of docs/physics.md (Fix on Eq. 25).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SoundSpeedRule {
     /// Typical speed V_typ \[m/s\], if the scene states one.
@@ -82,7 +82,7 @@ pub struct SoundSpeedRule {
 pub enum SoundSpeedLimit {
     /// 10 V_typ (Eq. 25).
     TypicalSpeed,
-    /// 10 √(2 g H): V_typ never taken as zero at rest (PHYSICS.md Fix).
+    /// 10 √(2 g H): V_typ never taken as zero at rest (docs/physics.md Fix).
     FreeFall,
     /// Morris et al. (1997): c₀² ≥ ν V / (0.01 L).
     Viscous,

@@ -4,7 +4,7 @@
 //!
 //! Particles are sorted by (cell, particle id), so neighbour sums visit neighbours in an order
 //! that depends only on positions and ids, never on storage order or thread count
-//! (DESIGN.md, Numerics: deterministic). Cells are half the kernel support (h) wide, so the
+//! (ARCHITECTURE.md, One step: bit-identical for any thread count). Cells are half the kernel support (h) wide, so the
 //! neighbours of a particle lie within two cells of its own: a 5^d block whose area (25 h² in
 //! 2D) is 30 % smaller than the 3^d block of support-sized cells (36 h²), so fewer candidates
 //! are tested. Rows of cells along x are contiguous in the sorted order, so a 2D search scans

@@ -1,5 +1,5 @@
 //! Smoothing kernels, written branch-free (`max(0, ·)` form), which measured 1.5–2× faster
-//! than the textbook branches on irregular layouts (DESIGN.md, Performance shape).
+//! than the textbook branches on irregular layouts (measured for the first design; not re-measured since).
 //!
 //! Both kernels here have support radius 2h, so they compare at equal support radius.
 

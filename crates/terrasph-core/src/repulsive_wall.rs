@@ -6,7 +6,7 @@
 /// the extracted text shows the condition reversed, which would attract).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RepulsiveWall {
-    /// Strength D \[m²/s²\]; PHYSICS.md Fix: D ≥ max(V², 5 g H), never ~V² that vanishes at rest.
+    /// Strength D \[m²/s²\]; docs/physics.md Fix: D ≥ max(V², 5 g H), never ~V² that vanishes at rest.
     pub strength: f64,
     /// Cut-off r₀ \[m\], about the initial spacing.
     pub r0: f64,

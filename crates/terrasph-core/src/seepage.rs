@@ -60,12 +60,12 @@ impl SeepageParams {
     }
 
     /// Critical hydraulic gradient of upward seepage, i_c = (1 − n)(ρ_s/ρ_w − 1)
-    /// = (G_s − 1)/(1 + e) \[-\] (VALIDATION.md case 8).
+    /// = (G_s − 1)/(1 + e) \[-\] (docs/validation-plan.md case 8).
     pub fn critical_gradient(&self, rho_grain: f64, rho_w: f64) -> f64 {
         (1.0 - self.porosity) * (rho_grain / rho_w - 1.0)
     }
 
-    /// Buoyant unit weight γ′ = (1 − n)(ρ_s − ρ_w) g \[N/m³\] (VALIDATION.md case 6).
+    /// Buoyant unit weight γ′ = (1 − n)(ρ_s − ρ_w) g \[N/m³\] (docs/validation-plan.md case 6).
     pub fn buoyant_unit_weight(&self, rho_grain: f64, rho_w: f64, g: f64) -> f64 {
         (1.0 - self.porosity) * (rho_grain - rho_w) * g
     }

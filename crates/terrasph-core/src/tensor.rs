@@ -1,5 +1,5 @@
 //! Symmetric 3×3 tensors (stress, strain rate). Plane strain keeps the full 3×3 form:
-//! ε̇_zz = 0 but s_zz evolves (PHYSICS.md, Soil).
+//! ε̇_zz = 0 but s_zz evolves (docs/physics.md, Soil).
 
 use glam::{DMat3, DVec3};
 use serde::{Deserialize, Serialize};

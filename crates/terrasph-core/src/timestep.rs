@@ -11,7 +11,7 @@ pub enum StepLimit {
     Force,
     /// Viscous diffusion, Δt ≤ 0.125 h²/ν (Eq. 50).
     Viscous,
-    /// Seepage drag, Δt ≤ 0.5/rate (PHYSICS.md, soil–water interaction).
+    /// Seepage drag, Δt ≤ 0.5/rate (docs/physics.md, soil–water interaction).
     Drag,
     /// The scene's `time.dt_max`.
     Max,

@@ -2,7 +2,7 @@
 //! aluminium-bar experiment).
 //!
 //! A cohesionless column L₀ = 0.2 m long and H₀ = a L₀ high collapses against the left wall.
-//! Observables (`VALIDATION.md`): run-out (L∞ − L₀)/L₀ with the front at the farthest soil
+//! Observables (`docs/validation-plan.md`): run-out (L∞ − L₀)/L₀ with the front at the farthest soil
 //! particle that still has a neighbour within 1.5 dx, and the front where the deposit thins
 //! below 5 mm; the final height at the wall; the angle of the failure surface at the onset
 //! (Rankine 45° + φ/2); the final profile. Judged for a = 0.5: final height within 2 dx of H₀,

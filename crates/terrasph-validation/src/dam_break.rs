@@ -3,7 +3,7 @@
 //! A water column L = 0.146 m wide and 2L high collapses in a tank 4L long. The surge front
 //! Z = x/L (largest x of a water particle) is recorded against T = t √(2g/L) at L/dx = 20,
 //! 40 and 80 and compared with Koshizuka & Oka (1996) and Martin & Moyce (1952, n² = 2; same
-//! scaling with their column width a). Tolerance (`VALIDATION.md`): for 0.7 ≤ T ≤ 2.5 every
+//! scaling with their column width a). Tolerance (`docs/validation-plan.md`): for 0.7 ≤ T ≤ 2.5 every
 //! probe sample lies between the Koshizuka & Oka value and 25 % above it, at every
 //! resolution; and |Z₈₀ − Z₄₀| / Z₈₀ < 2 % at T = 1, 1.5, 2 and 2.5. The release through a
 //! gate lifted at 1.5 m/s (`dam_break_gate.ron`, L/dx = 40) is reported beside them (a
@@ -319,7 +319,7 @@ pub fn run(out: &Path, progress: &mut dyn FnMut(Event<'_>)) -> Result<CaseReport
         sig(fronts[1].z_at[3], 4)
     ));
     r.notes.push(
-        "`VALIDATION.md`: the experiments' front is slower than every good SPH code (the gate's \
+        "`docs/validation-plan.md`: the experiments' front is slower than every good SPH code (the gate's \
          removal and bed friction delay it); DualSPHysics runs 8–20 % ahead of Koshizuka & Oka. \
          Viscosity is not tuned towards the experiment."
             .into(),

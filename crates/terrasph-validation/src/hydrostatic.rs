@@ -32,7 +32,7 @@ pub struct Tank {
 }
 
 impl Tank {
-    /// The tank of `VALIDATION.md` case 1 and `hydrostatic.ron`: 1 m wide, 1 m deep.
+    /// The tank of `docs/validation-plan.md` case 1 and `hydrostatic.ron`: 1 m wide, 1 m deep.
     pub const CASE_1: Tank = Tank { width: 1.0, fill_height: 1.0, rho0: 1000.0, g: 9.81 };
 
     /// ρ₀ g H \[Pa\].

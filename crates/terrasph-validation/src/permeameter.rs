@@ -1,7 +1,7 @@
 //! Case 7 with real boundaries, `permeameter_head.ron`: a held sand slab (x = 0.075–0.125 m,
 //! 0.05 m high, under a lid) between a reservoir held at h₁ = 0.10 m and an overflow at
 //! h₂ = 0.075 m. The steady Darcy discharge q = n (v̄_w − v̄_s) through the slab equals k i,
-//! i = (H₁ − H₂)/L, within [`crate::seepage::Q_TOLERANCE`] (VALIDATION.md case 7), with H₁,
+//! i = (H₁ − H₂)/L, within [`crate::seepage::Q_TOLERANCE`] (docs/validation-plan.md case 7), with H₁,
 //! H₂ the heads p/γ_w + y of the two reservoirs as measured (a piezometer in each, away from
 //! the slab and the walls; with the reservoirs at rest they are their levels). Also reported,
 //! not checked: i from the free-surface levels (the highest particle; at dx = 2.5 mm and

@@ -17,7 +17,7 @@ pub enum Verdict {
     Pass,
     /// Outside the tolerance.
     Fail,
-    /// Reported, not judged (no tolerance in `VALIDATION.md`).
+    /// Reported, not judged (no tolerance in `docs/validation-plan.md`).
     Info,
 }
 
@@ -239,7 +239,7 @@ impl Report {
         let _ = writeln!(
             s,
             "Produced by `{}` (terrasph {}, {} thread(s)); the cases and tolerances are those of \
-             `VALIDATION.md`. Every run below lists the equivalent `terrasph run` command.\n",
+             `docs/validation-plan.md`. Every run below lists the equivalent `terrasph run` command.\n",
             self.command, self.version, self.threads
         );
         for c in &self.cases {

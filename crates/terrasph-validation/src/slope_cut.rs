@@ -63,7 +63,7 @@ pub struct Stability {
 }
 
 impl Stability {
-    /// The stand criterion of `VALIDATION.md`.
+    /// The stand criterion of `docs/validation-plan.md`.
     pub fn stands(&self) -> bool {
         self.after_settling < STAND * self.height
     }

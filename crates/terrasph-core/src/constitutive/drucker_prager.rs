@@ -1,7 +1,7 @@
 //! Drucker–Prager matched to Mohr–Coulomb in plane strain (Bui et al. 2008, "Lagrangian
 //! meshfree particles method (SPH) for large deformation and failure flows of geomaterial
 //! using elastic–plastic soil constitutive model", IJNAMG 32:1537–1570; the form given in
-//! PHYSICS.md, Soil). Valid in 2D plane strain and in 3D.
+//! docs/physics.md, Soil). Valid in 2D plane strain and in 3D.
 //!
 //! - f = α_φ I₁ + √J2 − k_c (Pa), I₁ = tr σ (tension positive), J2 = ½ s:s;
 //! - α_φ = tan φ / √(9 + 12 tan² φ) (dimensionless), k_c = 3c / √(9 + 12 tan² φ) (Pa).
@@ -39,7 +39,7 @@ pub struct DruckerPrager {
 impl DruckerPrager {
     /// The cone matched to Mohr–Coulomb (cohesion c in Pa, friction angle φ in rad) in plane
     /// strain: α_φ = tan φ / √(9 + 12 tan² φ), k_c = 3c / √(9 + 12 tan² φ)
-    /// (Bui et al. 2008, IJNAMG 32:1537, plane-strain matching; PHYSICS.md, Soil).
+    /// (Bui et al. 2008, IJNAMG 32:1537, plane-strain matching; docs/physics.md, Soil).
     pub fn from_mohr_coulomb(cohesion: f64, friction_angle: f64) -> Self {
         let t = friction_angle.tan();
         let d = (9.0 + 12.0 * t * t).sqrt();

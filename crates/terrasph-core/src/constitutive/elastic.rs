@@ -1,4 +1,4 @@
-//! Isotropic linear elasticity of the soil skeleton (PHYSICS.md, "Soil", **Fix** on K and G).
+//! Isotropic linear elasticity of the soil skeleton (docs/physics.md, "Soil", **Fix** on K and G).
 //!
 //! The paper (Bui et al. 2007, below Eq. 27) takes the bulk modulus K as ten times the largest
 //! initial pressure and, independently, a Young's modulus E for the shear modulus. That pair is
@@ -61,7 +61,7 @@ impl std::error::Error for ElasticError {}
 
 impl ElasticParams {
     /// Moduli from Young's modulus E (Pa) and Poisson's ratio ν (dimensionless):
-    /// K = E / (3(1 − 2ν)), G = E / (2(1 + ν)) (PHYSICS.md, Soil, **Fix** to Bui et al. 2007,
+    /// K = E / (3(1 − 2ν)), G = E / (2(1 + ν)) (docs/physics.md, Soil, **Fix** to Bui et al. 2007,
     /// Eq. 27). This is the default. Meaningful for E > 0 and −1 < ν < 0.5; the result is not
     /// checked here (use [`ElasticParams::validate`]).
     pub fn from_young_poisson(young: f64, poisson: f64) -> Self {
@@ -74,7 +74,7 @@ impl ElasticParams {
     /// The pair implies ν = (3K − E) / (6K) and G = 3KE / (9K − E). Returns an error naming the
     /// implied ν unless 0 ≤ ν < 0.5 (a negative ν is mathematically admissible down to −1 but is
     /// not a soil, and below −1 G is negative). With the paper's numbers K ≈ 53 kPa and
-    /// E = 150 MPa the implied ν is ≈ −471 (G < 0): rejected. (PHYSICS.md's "ν_P ≈ −1" is the
+    /// E = 150 MPa the implied ν is ≈ −471 (G < 0): rejected. (docs/physics.md's "ν_P ≈ −1" is the
     /// different pair K ≈ 53 kPa with G = E/(2(1 + 0.3)) ≈ 58 MPa, see
     /// [`ElasticParams::implied_poisson`].)
     pub fn from_bulk_young(bulk: f64, young: f64) -> Result<Self, ElasticError> {
@@ -114,12 +114,12 @@ impl ElasticParams {
 
     /// Soil sound speed for the time step and the artificial viscosity, the P-wave speed
     /// c_s = √((K + 4G/3) / ρ0) in m/s, with ρ0 the reference density in kg/m³
-    /// (PHYSICS.md, Soil; used in Bui et al. 2007, Eqs. 38–40 and 48).
+    /// (docs/physics.md, Soil; used in Bui et al. 2007, Eqs. 38–40 and 48).
     pub fn p_wave_speed(&self, rho0: f64) -> f64 {
         (self.p_wave_modulus() / rho0).sqrt()
     }
 
-    /// K and G both multiplied by `factor` (dimensionless), so ν is kept: the PHYSICS.md
+    /// K and G both multiplied by `factor` (dimensionless), so ν is kept: docs/physics.md's
     /// **Fix** option of a softer E for a larger time step (c_s scales with √factor).
     pub fn scaled(&self, factor: f64) -> Self {
         ElasticParams { bulk: self.bulk * factor, shear: self.shear * factor }
@@ -159,7 +159,7 @@ mod tests {
 
     #[test]
     fn p_wave_speed_of_the_paper_soil() {
-        // PHYSICS.md, time integration: c_s ≈ 270 m/s for E = 150 MPa, ν = 0.3, ρ = 2700.
+        // docs/physics.md, time integration: c_s ≈ 270 m/s for E = 150 MPa, ν = 0.3, ρ = 2700.
         let e = ElasticParams::from_young_poisson(150e6, 0.3);
         let m = 125e6 + 4.0 / 3.0 * 150e6 / 2.6;
         assert!(rel(e.p_wave_modulus(), m) < 1e-14);
@@ -186,7 +186,7 @@ mod tests {
     }
 
     /// Test 8: the paper's K = 10 p_max ≈ 53 kPa with E = 150 MPa is rejected and the message
-    /// names the implied ν ≈ −471. PHYSICS.md's "ν_P ≈ −1" is the (K, G) pair with G taken
+    /// names the implied ν ≈ −471. docs/physics.md's "ν_P ≈ −1" is the (K, G) pair with G taken
     /// from E and ν = 0.3: checked via `implied_poisson`.
     #[test]
     fn bulk_young_rejects_the_papers_pair() {
@@ -205,7 +205,7 @@ mod tests {
         assert!(msg.contains(&nu.to_string()), "message {msg:?} lacks ν = {nu}");
         assert!(msg.contains("-471.198"), "{msg}");
 
-        // The PHYSICS.md reading: K ≈ 53 kPa against G = E/(2(1 + 0.3)) ≈ 58 MPa.
+        // The docs/physics.md reading: K ≈ 53 kPa against G = E/(2(1 + 0.3)) ≈ 58 MPa.
         let paper = ElasticParams { bulk: k, shear: young / 2.6 };
         let nu_kg = paper.implied_poisson();
         assert!((nu_kg + 0.9959).abs() < 1e-3, "ν(K, G) = {nu_kg}");

@@ -1,9 +1,9 @@
 //! Elastic stress rate with the Jaumann (co-rotational) correction, Bui et al. 2007, Eqs. 27–33,
-//! with the PHYSICS.md **Fix**: the whole stress (mean and deviatoric part) is integrated in
+//! with docs/physics.md's **Fix**: the whole stress (mean and deviatoric part) is integrated in
 //! rate form, so that a return to the yield surface or a tension cut-off is not undone by
 //! recomputing p from the density.
 //!
-//! Index convention (the paper's Eqs. 30–31 and PHYSICS.md Eqs. 32–33):
+//! Index convention (the paper's Eqs. 30–31 and docs/physics.md Eqs. 32–33):
 //! - velocity gradient L^{αβ} = ∂v^α/∂x^β;
 //! - strain rate ε̇^{αβ} = ½ (∂v^α/∂x^β + ∂v^β/∂x^α) = ½ (L + Lᵀ)^{αβ}, 1/s;
 //! - spin ω^{αβ} = ½ (∂v^α/∂x^β − ∂v^β/∂x^α) = ½ (L − Lᵀ)^{αβ}, 1/s (antisymmetric).
@@ -20,7 +20,7 @@ use crate::SymTensor;
 use glam::DMat3;
 
 /// Rate of the whole Cauchy stress σ = −p δ + s, Pa/s (Bui et al. 2007, Eqs. 27–29 with the
-/// PHYSICS.md rate-form **Fix**):
+/// docs/physics.md rate-form **Fix**):
 ///
 /// - mean part from Eq. 27 differentiated, ṗ = −K ε̇^{γγ}, i.e. σ̇_mean = K ε̇^{γγ} δ;
 /// - deviatoric part, Jaumann rate (Eqs. 28–29):

@@ -1,5 +1,5 @@
 //! Soil constitutive models: elastic – perfectly plastic soil skeleton (Bui et al. 2007, §2.3,
-//! Eqs. 26–34, with the PHYSICS.md **Fix** notes).
+//! Eqs. 26–34, with docs/physics.md's **Fix** notes).
 //!
 //! Plain functions and structs on plain data: the engine calls [`SoilModel::update`] once per
 //! soil particle and step with the particle's stress σ (Pa), strain rate ε̇ and spin ω (1/s,
@@ -116,7 +116,7 @@ impl SoilModel {
     }
 }
 
-/// Geostatic initial stress for 2D plane strain with y vertical (PHYSICS.md, Soil, beyond the
+/// Geostatic initial stress for 2D plane strain with y vertical (docs/physics.md, Soil, beyond the
 /// paper): σ_yy = −σ_v, σ_xx = σ_zz = −K₀ σ_v (Pa, tension positive), with σ_v the
 /// compressive vertical (effective) stress in Pa, e.g. the weight of the soil above,
 /// with the buoyant unit weight below a water table, and K₀ dimensionless.
@@ -125,7 +125,7 @@ pub fn geostatic(sigma_v_compressive: f64, k0: f64) -> SymTensor {
     SymTensor { xx: h, yy: -sigma_v_compressive, zz: h, ..SymTensor::ZERO }
 }
 
-/// Coefficient of earth pressure at rest, K₀ = 1 − sin φ (Jaky; PHYSICS.md, Soil), with φ in
+/// Coefficient of earth pressure at rest, K₀ = 1 − sin φ (Jaky; docs/physics.md, Soil), with φ in
 /// rad.
 pub fn k0_default(friction_angle: f64) -> f64 {
     1.0 - friction_angle.sin()

@@ -1,5 +1,5 @@
 //! Mohr–Coulomb in its plane-strain invariant form (Bui et al. 2007, Eq. 34, with the
-//! PHYSICS.md **Fix**), for the x–y plane of a 2D plane-strain run.
+//! docs/physics.md **Fix**), for the x–y plane of a 2D plane-strain run.
 //!
 //! Eq. 34, τ_f = c + σ_n tan φ, is the strength on the failure plane. The paper compares it with
 //! √J2 and the mean pressure, which makes the soil 1/cos φ too strong. The consistent invariant
@@ -11,7 +11,7 @@
 //!   it touches it on the plane with σ_n = p* − τ* sin φ, τ = τ* cos φ.
 //!
 //! # Decisions
-//! - **Tension cut-off** (PHYSICS.md, Soil: "where p < −c cot φ set p = −c cot φ and s = 0"):
+//! - **Tension cut-off** (docs/physics.md, Soil: "where p < −c cot φ set p = −c cot φ and s = 0"):
 //!   the apex pressure p_apex = −c cot φ (Pa) is tested against *both* the 3D mean pressure p and
 //!   the in-plane mean p*. p* < p_apex means the Mohr circle lies beyond the apex of the
 //!   envelope (c cos φ + p* sin φ < 0): no τ* ≥ 0 satisfies f ≤ 0 and a radial return would need
@@ -35,7 +35,7 @@ use crate::SymTensor;
 use serde::{Deserialize, Serialize};
 
 /// The in-plane Mohr circle of a stress (Pa): centre p* = −(σxx + σyy)/2 and radius
-/// τ* = √(((σxx − σyy)/2)² + σxy²) (PHYSICS.md, Soil, **Fix** to Bui et al. 2007, Eq. 34).
+/// τ* = √(((σxx − σyy)/2)² + σxy²) (docs/physics.md, Soil, **Fix** to Bui et al. 2007, Eq. 34).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MohrCircle {
     /// In-plane mean pressure p*, Pa (compression positive).
@@ -77,21 +77,21 @@ impl MohrCoulomb {
     }
 
     /// Largest admissible Mohr-circle radius for an in-plane mean pressure p* (Pa):
-    /// c cos φ + p* sin φ in Pa (Eq. 34 in the invariant form of PHYSICS.md).
+    /// c cos φ + p* sin φ in Pa (Eq. 34 in the invariant form of docs/physics.md).
     #[inline]
     pub fn radius_limit(&self, p_star: f64) -> f64 {
         let (sin, cos) = self.friction_angle.sin_cos();
         self.cohesion * cos + p_star * sin
     }
 
-    /// Yield function f = τ* − (c cos φ + p* sin φ), Pa; f ≤ 0 inside (PHYSICS.md **Fix** of
+    /// Yield function f = τ* − (c cos φ + p* sin φ), Pa; f ≤ 0 inside (docs/physics.md **Fix** of
     /// Bui et al. 2007, Eq. 34). Uses only σxx, σyy, σxy.
     pub fn yield_value(&self, stress: &SymTensor) -> f64 {
         let circle = MohrCircle::of(stress);
         circle.tau_star - self.radius_limit(circle.p_star)
     }
 
-    /// Apex (tension cut-off) pressure p_apex = −c cot φ, Pa (PHYSICS.md, Soil, tension):
+    /// Apex (tension cut-off) pressure p_apex = −c cot φ, Pa (docs/physics.md, Soil, tension):
     /// 0 when c = 0, −∞ (no cut-off) when φ = 0 and c > 0.
     pub fn apex_pressure(&self) -> f64 {
         if self.cohesion == 0.0 {
@@ -116,7 +116,7 @@ impl MohrCoulomb {
     /// Returns σ to the admissible set (see the module docs for the decisions):
     /// 1. tension cut-off: if p < p_apex or p* < p_apex (for φ > 0 the same as
     ///    c cos φ + p* sin φ < 0, which is also tested so that r is never negative), the apex
-    ///    σ = −p_apex δ (PHYSICS.md, Soil, tension);
+    ///    σ = −p_apex δ (docs/physics.md, Soil, tension);
     /// 2. otherwise, if τ* > c cos φ + p* sin φ, the in-plane deviator is scaled by
     ///    r = (c cos φ + p* sin φ)/τ* ∈ [0, 1) with p* and σzz kept (Bui et al. 2007, Eq. 34
     ///    and the text after Eq. 33: "scaled back to the maximum shear stress");
