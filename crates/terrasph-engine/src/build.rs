@@ -71,7 +71,7 @@ impl<V: Vector> Scene<V> {
         };
         let depth = if g > 0.0 { extent_along(water_pts(), up) + dx } else { 0.0 };
         let mut max_typical: f64 = 0.0;
-        let jet_speed = crate::physics::inflow::build::jet_speeds(&scene);
+        let jet_speed = crate::physics::inflow::build::jet_speeds(&scene.parts(), &scene.inflows);
         for (m, (name, spec)) in scene.materials.iter().enumerate() {
             match spec {
                 MaterialSpec::Water(w) => {
@@ -187,7 +187,7 @@ impl<V: Vector> Scene<V> {
             }
         }
         let reference = water.reference();
-        let seepage = crate::physics::seepage::build::check(&scene)?;
+        let seepage = crate::physics::seepage::build::check(&scene.parts(), &scene.seepage)?;
         // Wall material: mirrors the first water material, else the first soil material.
         let wall_material = if scene.particle_walls.is_empty() {
             None
@@ -357,7 +357,7 @@ impl<V: Vector> Scene<V> {
             }
         }
         // Domain (the default one holds the nozzles' buffers too).
-        let nozzle_points = crate::physics::inflow::build::extent(&scene);
+        let nozzle_points = crate::physics::inflow::build::extent(&scene.parts(), &scene.inflows);
         let (domain_min, domain_max) = scene.domain.unwrap_or_else(|| {
             let pts = || all_points.iter().chain(&nozzle_points).chain(swept.iter().map(|s| &s.1));
             let lo = pts().fold(V::splat(f64::INFINITY), |a, &b| a.min_elem(b));
@@ -478,7 +478,8 @@ impl<V: Vector> Scene<V> {
                 return Err(BuildError::ProbeWall { probe: p.name.clone(), wall: w });
             }
         }
-        let inflows = crate::physics::inflow::build::inflows(&scene, next_id)?;
+        let inflows =
+            crate::physics::inflow::build::inflows(&scene.parts(), &scene.inflows, &scene.outlets, next_id)?;
         let has_water = water.by_material.iter().any(|w| w.is_some());
         let has_soil = soil.by_material.iter().any(|s| s.is_some());
         let has_walls = wall_material.is_some() || !repulsive.segments.is_empty();

@@ -1,8 +1,9 @@
 //! The ground layer: what every other layer stands on and nothing of any plugin — the
 //! components, the material registry, configuration and clock, the stage sets, the particle
 //! cache (generic columns and the pair pass's neighbour record), the neighbour grid's skin,
-//! profiling, the plugin trait, the kernel dispatch and the errors. A module here imports only
-//! from this layer (`tests/it/layers.rs` checks it).
+//! profiling, the plugin trait, the kernel dispatch, the errors, and the plain data of a
+//! scene (its materials, particles and walls). A module here imports only from this layer
+//! (`tests/it/layers.rs` checks it).
 
 pub mod cache;
 pub mod components;
@@ -13,6 +14,7 @@ pub mod kernel;
 pub mod materials;
 pub mod plugin;
 pub mod profile;
+pub mod scene_spec;
 pub mod sets;
 pub mod skin;
 pub mod wall_segment;

@@ -19,11 +19,10 @@ const LAYERS: [&str; 3] = ["ground", "services", "physics"];
 
 /// Back-edges still in the code, each `(from unit, to unit)`: known debt that the test
 /// tolerates and leaves out of the cycle search. Any other back-edge fails, and so does a
-/// listed edge that is gone (shorten the list). Both are the same debt: the inflow and
-/// seepage plugins read their setup from the top layer's `Scene` (`inflow/build.rs`,
-/// `seepage/build.rs`); a scene description below the plugins (each plugin's spec in its own
-/// folder, the scene holding them) removes them (ARCHITECTURE.md, "Layers").
-const KNOWN_BACK_EDGES: &[(&str, &str)] = &[("physics::inflow", "scene"), ("physics::seepage", "scene")];
+/// listed edge that is gone (shorten the list). None is left: the inflow and seepage plugins,
+/// which read their setup from the top layer's `Scene`, now read the scene's plain data from
+/// `ground::scene_spec` (ARCHITECTURE.md, "Layers").
+const KNOWN_BACK_EDGES: &[(&str, &str)] = &[];
 
 fn layer(unit: &str) -> usize {
     let first = unit.split("::").next().unwrap_or("");

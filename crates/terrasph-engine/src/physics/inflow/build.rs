@@ -1,14 +1,16 @@
 //! From the scene's `inflows` and `outlets` to the [`Inflows`] resource (called from
-//! [`crate::Scene::build`]).
+//! [`crate::Scene::build`]). The plugin reads the scene's plain data through a
+//! [`SceneParts`], its own inflows and outlets beside it.
 
-use super::{InflowSpec, Inflows, Nozzle, Outlet, Reservoir};
+use super::{InflowSpec, Inflows, Nozzle, Outlet, OutletSpec, Reservoir};
 use crate::ground::components::MaterialId;
+use crate::ground::config::up_axis;
 use crate::ground::error::BuildError;
-use crate::scene::{MaterialSpec, Scene, up_axis};
+use crate::ground::scene_spec::{MaterialSpec, SceneParts};
 use terrasph_core::Vector;
 
 /// Height of the lowest particle or wall point of the scene along "up" \[m\].
-fn lowest<V: Vector>(scene: &Scene<V>) -> f64 {
+fn lowest<V: Vector>(scene: &SceneParts<'_, V>) -> f64 {
     let up = up_axis(scene.gravity);
     scene
         .particles
@@ -22,12 +24,12 @@ fn lowest<V: Vector>(scene: &Scene<V>) -> f64 {
 
 /// Per material: the largest speed a jet of it reaches, √(V² + 2 g Δz) with Δz the fall from
 /// the nozzle's exit to the lowest point of the scene \[m/s\] (energy conservation), or None.
-pub fn jet_speeds<V: Vector>(scene: &Scene<V>) -> Vec<Option<f64>> {
+pub fn jet_speeds<V: Vector>(scene: &SceneParts<'_, V>, inflows: &[InflowSpec<V>]) -> Vec<Option<f64>> {
     let up = up_axis(scene.gravity);
     let g = scene.gravity.length();
     let low = lowest(scene);
     let mut v = vec![None; scene.materials.len()];
-    for i in &scene.inflows {
+    for i in inflows {
         if let InflowSpec::Nozzle(n) = i
             && n.material < v.len()
         {
@@ -40,10 +42,9 @@ pub fn jet_speeds<V: Vector>(scene: &Scene<V>) -> Vec<Option<f64>> {
 }
 
 /// The points a nozzle's buffer covers (they widen the default domain) \[m\].
-pub fn extent<V: Vector>(scene: &Scene<V>) -> Vec<V> {
-    let h = scene.h();
-    scene
-        .inflows
+pub fn extent<V: Vector>(scene: &SceneParts<'_, V>, inflows: &[InflowSpec<V>]) -> Vec<V> {
+    let h = scene.h;
+    inflows
         .iter()
         .filter_map(|i| match i {
             InflowSpec::Nozzle(n) => Nozzle::new(n, MaterialId(0), scene.dx, h, 1.0, 0.0).ok(),
@@ -53,10 +54,15 @@ pub fn extent<V: Vector>(scene: &Scene<V>) -> Vec<V> {
         .collect()
 }
 
-/// The [`Inflows`] resource of `scene` (None without inflows and outlets); `next_id` is the
-/// first id after the scene's particles.
-pub fn inflows<V: Vector>(scene: &Scene<V>, next_id: u64) -> Result<Option<Inflows<V>>, BuildError> {
-    if scene.inflows.is_empty() && scene.outlets.is_empty() {
+/// The [`Inflows`] resource of a scene with these `inflows` and `outlets` (None without
+/// either); `next_id` is the first id after the scene's particles.
+pub fn inflows<V: Vector>(
+    scene: &SceneParts<'_, V>,
+    inflows: &[InflowSpec<V>],
+    outlets: &[OutletSpec<V>],
+    next_id: u64,
+) -> Result<Option<Inflows<V>>, BuildError> {
+    if inflows.is_empty() && outlets.is_empty() {
         return Ok(None);
     }
     let up = up_axis(scene.gravity);
@@ -72,12 +78,12 @@ pub fn inflows<V: Vector>(scene: &Scene<V>, next_id: u64) -> Result<Option<Inflo
     };
     let mut f =
         Inflows { nozzles: Vec::new(), reservoirs: Vec::new(), outlets: Vec::new(), next_id, dx: scene.dx };
-    for i in &scene.inflows {
+    for i in inflows {
         match i {
             InflowSpec::Nozzle(n) => {
                 let rho0 = water(n.material, &n.name)?;
                 let fall = if low.is_finite() { (n.position.dot(up) - low).max(0.0) } else { 0.0 };
-                let nozzle = Nozzle::new(n, MaterialId(n.material as u16), scene.dx, scene.h(), rho0, fall)?;
+                let nozzle = Nozzle::new(n, MaterialId(n.material as u16), scene.dx, scene.h, rho0, fall)?;
                 f.nozzles.push(nozzle);
             }
             InflowSpec::Reservoir(r) => {
@@ -87,6 +93,6 @@ pub fn inflows<V: Vector>(scene: &Scene<V>, next_id: u64) -> Result<Option<Inflo
             }
         }
     }
-    f.outlets = scene.outlets.iter().map(Outlet::new).collect();
+    f.outlets = outlets.iter().map(Outlet::new).collect();
     Ok(Some(f))
 }

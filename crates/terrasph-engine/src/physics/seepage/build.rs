@@ -1,9 +1,9 @@
 //! What [`crate::Scene::build`] needs from the seepage plugin: checks, resources, held particles.
 
-use super::{Held, SeepageMaterials, SeepageSoil};
+use super::{Held, SeepageMaterials, SeepageSoil, SeepageSpec};
 use crate::ground::components::ParticleId;
 use crate::ground::error::BuildError;
-use crate::scene::{MaterialSpec, Scene};
+use crate::ground::scene_spec::{MaterialSpec, SceneParts};
 use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
 
@@ -16,12 +16,14 @@ pub struct SeepageSetup<V: Vector> {
     pub dt_drag: f64,
 }
 
-/// Check the seepage part of `scene`; `Some` when the scene has water and seepage soil (the
+/// Check `spec`, the seepage part of `scene`; `Some` when the scene has water and seepage soil (the
 /// plugin is scheduled only then). Errors: porosity outside (0, 1), non-positive
 /// permeability, seepage parameters on a material that is not soil, held particles that do
 /// not exist, and particle walls (they mirror one pressure for both phases: use repulsive walls).
-pub fn check<V: Vector>(scene: &Scene<V>) -> Result<Option<SeepageSetup<V>>, BuildError> {
-    let spec = &scene.seepage;
+pub fn check<V: Vector>(
+    scene: &SceneParts<'_, V>,
+    spec: &SeepageSpec<V>,
+) -> Result<Option<SeepageSetup<V>>, BuildError> {
     for (&m, s) in &spec.soil {
         let name = scene.materials.get(m).map_or("?", |x| x.0.as_str());
         if !matches!(scene.materials.get(m), Some((_, MaterialSpec::Soil(_)))) {

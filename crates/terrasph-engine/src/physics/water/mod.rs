@@ -16,15 +16,7 @@ use crate::ground::sets::StressSet;
 use bevy_ecs::prelude::*;
 use terrasph_core::{Tait, Vector};
 
-/// How water's shear viscosity is discretised.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum ViscosityModel {
-    /// τ = μ ε with ε from the SPH strain rate of Eq. 23 (the paper), a neighbour pass of
-    /// its own before the momentum pass.
-    Newtonian,
-    /// The laminar term of Morris, Fox & Zhu (1997), inside the core pair pass.
-    Morris,
-}
+pub use crate::ground::scene_spec::ViscosityModel;
 
 /// Parameters of one water material.
 #[derive(Clone, Copy, Debug, PartialEq)]
