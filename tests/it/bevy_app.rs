@@ -77,3 +77,23 @@ fn a_schedule_of_the_users_choice_and_a_failed_build() {
         PhysicsStatus::BuildFailed(terrasph::engine::BuildError::Empty)
     );
 }
+
+#[test]
+fn a_late_build_error_leaves_the_apps_world_as_it_was() {
+    // The domain is checked after the particles are laid out; the scene is built once, and
+    // only after its last check does it write into the App's world.
+    let mut scene = scene();
+    scene.domain = Some((DVec2::splat(10.0), DVec2::splat(11.0)));
+    let mut app = App::new();
+    app.init_resource::<Seen>();
+    app.add_plugins(SphAppPlugin::new(scene, Update));
+    app.update();
+    assert!(matches!(
+        app.world().resource::<PhysicsStatus>(),
+        PhysicsStatus::BuildFailed(terrasph::engine::BuildError::OutsideDomain { .. })
+    ));
+    let world = app.world_mut();
+    assert_eq!(world.query::<&Position<DVec2>>().iter(world).count(), 0);
+    assert!(world.get_resource::<SimClock>().is_none());
+    assert!(world.contains_resource::<Seen>());
+}

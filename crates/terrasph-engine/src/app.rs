@@ -54,7 +54,9 @@ pub struct SphSchedule;
 pub enum PhysicsStatus {
     /// Stepping.
     Running,
-    /// `Scene::build` failed: nothing is stepped.
+    /// `Scene::build` failed: nothing is stepped. The App's world is as it was, except after
+    /// a [`BuildError::Schedule`] (systems the plugins add in a cycle, found once they are
+    /// built), which leaves the scene's particles and resources in it.
     BuildFailed(BuildError),
     /// The watchdog stopped the run (the message says why): nothing more is stepped.
     Failed(String),
@@ -83,20 +85,16 @@ impl<V: Vector> Plugin for SphAppPlugin<V> {
     fn build(&self, app: &mut App) {
         let scene = self.scene.lock().ok().and_then(|mut s| s.take());
         let Some(scene) = scene else { return };
-        // Check the scene in a world of its own first: a failed build into the App's world
-        // would consume that world (and the App's schedules with it).
-        if let Err(e) = scene.clone().build() {
-            app.world_mut().insert_resource(PhysicsStatus::BuildFailed(e));
-            return;
-        }
-        // Build into the App's own world (its resources, schedules included, stay).
-        let world = std::mem::take(app.world_mut());
-        let (world, schedule, status) = match scene.build_into(world, Schedule::new(SphSchedule)) {
-            Ok(sim) => (sim.world, Some(sim.schedule), PhysicsStatus::Running),
-            // Not reached (the same scene built above); the App keeps running without physics.
-            Err(e) => (World::new(), None, PhysicsStatus::BuildFailed(e)),
+        // Build once, onto the App's own world (its resources, schedules included, stay): every
+        // check of the scene runs before the build writes into the world, so a scene that
+        // cannot be built leaves the world as it was (but for a schedule error, `PhysicsStatus`).
+        let (schedule, status) = match scene.build_onto(app.world_mut(), Schedule::new(SphSchedule)) {
+            Ok(sim) => {
+                *app.world_mut() = sim.world;
+                (Some(sim.schedule), PhysicsStatus::Running)
+            }
+            Err(e) => (None, PhysicsStatus::BuildFailed(e)),
         };
-        *app.world_mut() = world;
         app.world_mut().insert_resource(status);
         if let Some(schedule) = schedule {
             app.add_schedule(schedule);

@@ -36,13 +36,20 @@ impl<V: Vector> Scene<V> {
     /// [`Scene::build`] into an existing `world` (e.g. a bevy `App`'s, whose resources it
     /// keeps): the particles are spawned and the resources inserted next to what is there.
     pub fn build_in(self, world: World) -> Result<Simulation<V>, BuildError> {
-        self.build_into(world, Schedule::default())
+        let mut world = world;
+        self.build_onto(&mut world, Schedule::default())
     }
 
-    /// [`Scene::build_in`] with the systems added to `schedule` (e.g. one with a label of
-    /// its own, which a bevy `App` keeps with its schedules: `app.rs`).
-    pub(crate) fn build_into(self, world: World, schedule: Schedule) -> Result<Simulation<V>, BuildError> {
-        let mut world = world;
+    /// [`Scene::build_in`] onto a borrowed `world`, with the systems added to `schedule` (e.g.
+    /// one with a label of its own, which a bevy `App` keeps with its schedules: `app.rs`); the
+    /// returned simulation holds the world, `world` is left empty. Every check of the scene
+    /// runs before the world is touched: on any error but [`BuildError::Schedule`] (a cycle
+    /// among the systems the plugins add, found after their `build`) `world` is as it was.
+    pub(crate) fn build_onto(
+        self,
+        world: &mut World,
+        schedule: Schedule,
+    ) -> Result<Simulation<V>, BuildError> {
         let mut schedule = schedule;
         let scene = self;
         if scene.particles.is_empty() && scene.inflows.is_empty() {
@@ -60,6 +67,8 @@ impl<V: Vector> Scene<V> {
         let mut water = WaterMaterials::default();
         let mut soil = SoilMaterials::default();
         let mut reports = Vec::new();
+        // The writes into the world, in order, made once every check has passed.
+        let mut writes: Vec<Box<dyn FnOnce(&mut World)>> = Vec::new();
         let mut taits: Vec<Option<Tait>> = Vec::new();
         // Deepest water over all water bodies, for the sound speed rule and wall strength.
         let water_pts = || {
@@ -216,7 +225,7 @@ impl<V: Vector> Scene<V> {
                 let tan = w.friction_angle.map_or(f64::INFINITY, f64::tan);
                 friction_by_id.extend(std::iter::repeat_n(tan, w.points.len()));
             }
-            world.insert_resource(WallParticleModel {
+            let model = WallParticleModel {
                 tait: reference.map(|r| r.tait),
                 rho0: fluid.rho0,
                 c0: fluid.c0,
@@ -224,7 +233,10 @@ impl<V: Vector> Scene<V> {
                 normal_by_id,
                 friction_by_id,
                 dx,
-            });
+            };
+            writes.push(Box::new(move |w: &mut World| {
+                w.insert_resource(model);
+            }));
             water.by_material.push(None);
             soil.by_material.push(None);
             Some(registry.add(MaterialInfo {
@@ -272,9 +284,12 @@ impl<V: Vector> Scene<V> {
             all_points.push(p.x);
             next_id += 1;
         }
-        world.spawn_batch(bundles);
-        world.spawn_batch(soil_bundles);
-        crate::physics::seepage::build::insert_held(&mut world, &scene.seepage.held);
+        let held = scene.seepage.held.clone();
+        writes.push(Box::new(move |w: &mut World| {
+            w.spawn_batch(bundles);
+            w.spawn_batch(soil_bundles);
+            crate::physics::seepage::build::insert_held(w, &held);
+        }));
         // Moving walls: motion index by wall index; the places they sweep (for the domain).
         let n_walls = scene.particle_walls.len() + scene.repulsive_walls.len();
         let mut motion_of_wall: Vec<Option<u16>> = vec![None; n_walls];
@@ -313,10 +328,12 @@ impl<V: Vector> Scene<V> {
                     })
                     .collect();
                 let (fixed, moving): (Vec<_>, Vec<_>) = bundles.into_iter().partition(|b| b.1.is_none());
-                world.spawn_batch(fixed.into_iter().map(|b| b.0).collect::<Vec<_>>());
-                world.spawn_batch(
-                    moving.into_iter().filter_map(|(b, m)| m.map(|m| (b, m))).collect::<Vec<_>>(),
-                );
+                let fixed = fixed.into_iter().map(|b| b.0).collect::<Vec<_>>();
+                let moving = moving.into_iter().filter_map(|(b, m)| m.map(|m| (b, m))).collect::<Vec<_>>();
+                writes.push(Box::new(move |w: &mut World| {
+                    w.spawn_batch(fixed);
+                    w.spawn_batch(moving);
+                }));
             }
         }
         // Repulsive walls.
@@ -411,11 +428,14 @@ impl<V: Vector> Scene<V> {
             });
         }
         if !scene.wall_motions.is_empty() {
-            world.insert_resource(crate::physics::walls::WallMotions {
+            let motions = crate::physics::walls::WallMotions {
                 motions: scene.wall_motions.iter().map(|m| m.motion.clone()).collect(),
                 wall_of_motion: scene.wall_motions.iter().map(|m| m.wall).collect(),
                 segments: moving_segments,
-            });
+            };
+            writes.push(Box::new(move |w: &mut World| {
+                w.insert_resource(motions);
+            }));
         }
         let config = SimConfig {
             dx,
@@ -436,14 +456,9 @@ impl<V: Vector> Scene<V> {
         };
         let cache = ParticleCache::new(&config)?;
         let particle_count = next_id as usize; // bodies and wall particles (not the wall end points)
-        world.insert_resource(config);
-        world.insert_resource(cache);
-        world.insert_resource(crate::ground::config::StepStage {
-            current: 0,
-            count: scene.integrator.stages(),
-        });
-        world.insert_resource(SimClock { stop_at: Some(scene.end_time), ..SimClock::default() });
-        world.insert_resource(ProbeSet {
+        let stage = crate::ground::config::StepStage { current: 0, count: scene.integrator.stages() };
+        let clock = SimClock { stop_at: Some(scene.end_time), ..SimClock::default() };
+        let probe_set = ProbeSet {
             probes: scene.probes.clone(),
             wall_of_id,
             repulsive: repulsive.segments.clone(),
@@ -470,7 +485,14 @@ impl<V: Vector> Scene<V> {
                     _ => None,
                 })
                 .collect(),
-        });
+        };
+        writes.push(Box::new(move |w: &mut World| {
+            w.insert_resource(config);
+            w.insert_resource(cache);
+            w.insert_resource(stage);
+            w.insert_resource(clock);
+            w.insert_resource(probe_set);
+        }));
         for p in &scene.probes {
             if let ProbeKind::WallForce(w) = p.kind
                 && w >= scene.particle_walls.len() + scene.repulsive_walls.len()
@@ -480,6 +502,10 @@ impl<V: Vector> Scene<V> {
         }
         let inflows =
             crate::physics::inflow::build::inflows(&scene.parts(), &scene.inflows, &scene.outlets, next_id)?;
+        // Every check has passed: now the world is written.
+        for write in writes {
+            write(world);
+        }
         let has_water = water.by_material.iter().any(|w| w.is_some());
         let has_soil = soil.by_material.iter().any(|s| s.is_some());
         let has_walls = wall_material.is_some() || !repulsive.segments.is_empty();
@@ -511,15 +537,15 @@ impl<V: Vector> Scene<V> {
         }
         schedule.set_executor(SingleThreadedExecutor::default());
         for p in &plugins {
-            p.build(&mut world, &mut schedule);
+            p.build(world, &mut schedule);
         }
         for p in &scene.plugins.0 {
-            p.build(&mut world, &mut schedule);
+            p.build(world, &mut schedule);
         }
-        crate::services::energy::init_budget::<V>(&mut world);
-        schedule.initialize(&mut world).map_err(|e| BuildError::Schedule(format!("{e}")))?;
+        crate::services::energy::init_budget::<V>(world);
+        schedule.initialize(world).map_err(|e| BuildError::Schedule(format!("{e}")))?;
         Ok(Simulation {
-            world,
+            world: std::mem::take(world),
             schedule,
             plugins: plugins
                 .iter()
