@@ -2,7 +2,7 @@
 //! the registries plugins fill — the energy budget, the watchdog, the output (frames, probe
 //! series, the fields plugins add), the probes and crater measures, and the per-particle
 //! values plugins keep in checkpoints. A module here imports from the ground and this layer
-//! only, except the edges `tests/it/layers.rs` lists as known debt.
+//! only (`tests/it/layers.rs` checks it).
 
 pub mod checkpoint_fields;
 pub mod crater;

@@ -8,7 +8,7 @@
 //! is a unit: `ground::<m>`, `services::<m>`, `physics::<m>` (a plugin folder is one unit),
 //! or a top-level module. Paths inside one unit are not edges. `lib.rs` (the facade that
 //! re-exports the public API) is not a source of edges, and a path through one of its
-//! re-exports (`crate::MaterialId`) is refused: internal code names the real module.
+//! re-exports (`crate::MaterialId`, `crate::cache::…`) is refused: internal code names the real module.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -104,7 +104,7 @@ impl Collector<'_> {
         while !target.is_empty() && !self.modules.contains(&target) {
             target.pop();
         }
-        if target.is_empty() && first == "crate" && abs.len() > 1 {
+        if target.is_empty() && first == "crate" && !abs.is_empty() {
             self.errors.push(format!(
                 "{}: `{written}` goes through a re-export of lib.rs; name the real module",
                 self.file

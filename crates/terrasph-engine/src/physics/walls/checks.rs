@@ -70,6 +70,7 @@ pub fn wall_checks<V: Vector>(
                 WALL_TOLERANCE * dx,
                 clock.dt
             ));
+            return;
         }
     }
     // 3b. Repulsive walls: the last move crossed a segment (2D).
