@@ -192,7 +192,8 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
                     });
                 }
             }
-            MaterialSpec::Water(_) => {
+            // a scenario file names water and soil only; a model from outside is placed as water
+            MaterialSpec::Water(_) | MaterialSpec::Model(_) => {
                 let surface = body.hydrostatic.then_some(top);
                 for p in points {
                     scene.particles.push(ParticleSpec {

@@ -29,9 +29,10 @@ pub mod scene;
 pub mod simulation;
 
 pub use ground::{
-    cache, components, config, error, gradients, kernel, materials, plugin, profile, sets, skin,
+    cache, components, config, error, gradients, kernel, material_model, materials, plugin, profile, sets,
+    skin,
 };
-pub use physics::{density, inflow, integrate, integrator, pair_forces, seepage, soil, walls, water};
+pub use physics::{density, inflow, integrate, integrator, models, pair_forces, seepage, soil, walls, water};
 pub use services::{
     checkpoint_fields, crater, energy, energy_series, output, output_hooks, probes, watchdog,
 };

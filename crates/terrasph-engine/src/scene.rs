@@ -214,6 +214,8 @@ impl<V: Vector> Scene<V> {
             particles: &self.particles,
             particle_walls: &self.particle_walls,
             repulsive_walls: &self.repulsive_walls,
+            wall_motions: &self.wall_motions,
+            end_time: self.end_time,
         }
     }
 }

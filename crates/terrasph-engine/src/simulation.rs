@@ -12,37 +12,10 @@ use crate::services::output::{OutputPlan, OutputState, probe_columns};
 use crate::services::probes::ProbeSet;
 use bevy_ecs::prelude::*;
 use serde::Serialize;
-use terrasph_core::{SoundSpeedLimit, StepLimit, Vector};
+use terrasph_core::{StepLimit, Vector};
 use terrasph_io::{CsvSeries, OutputDir};
 
-/// The parameters a run actually used, per material.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct MaterialReport {
-    /// Material name.
-    pub name: String,
-    /// Phase.
-    pub phase: String,
-    /// Reference density \[kg/m³\].
-    pub rho0: f64,
-    /// Reference sound speed c₀ \[m/s\].
-    pub c0: f64,
-    /// Tait stiffness B \[Pa\] (water).
-    pub b: Option<f64>,
-    /// Which term of the sound-speed rule set c₀.
-    pub c0_from: Option<SoundSpeedLimit>,
-    /// Artificial viscosity α, β.
-    pub alpha: f64,
-    /// β.
-    pub beta: f64,
-    /// Dynamic viscosity \[Pa s\].
-    pub viscosity: Option<f64>,
-    /// Bulk modulus K \[Pa\] (soil).
-    pub bulk_modulus: Option<f64>,
-    /// Shear modulus G \[Pa\] (soil).
-    pub shear_modulus: Option<f64>,
-    /// Poisson ratio implied by K and G (soil).
-    pub poisson_ratio: Option<f64>,
-}
+pub use crate::ground::material_model::MaterialReport;
 
 /// How a run ended.
 #[derive(Clone, Debug, Serialize, PartialEq)]

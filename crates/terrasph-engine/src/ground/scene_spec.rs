@@ -3,6 +3,8 @@
 //! so that a plugin's setup (inflow, seepage) can read them without reaching up to the
 //! scene. The public paths are `terrasph_engine::scene::…` (re-exported there).
 
+use crate::ground::material_model::MaterialModel;
+use std::sync::Arc;
 use terrasph_core::{PrescribedMotion, Vector};
 
 /// How water's shear viscosity is discretised.
@@ -75,21 +77,44 @@ pub struct SoilSpec {
 }
 
 /// A material of the scene.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum MaterialSpec {
     /// Weakly compressible water.
     Water(WaterSpec),
     /// Elastic–perfectly plastic soil.
     Soil(SoilSpec),
+    /// A model from outside the engine: its [`MaterialModel`] gives the registry entry and
+    /// report; a plugin added with `Scene::add_plugin` gives its physics.
+    Model(Arc<dyn MaterialModel>),
+}
+
+impl PartialEq for MaterialSpec {
+    /// Water and soil by value; two models when they are the same one (`Arc::ptr_eq`).
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (MaterialSpec::Water(a), MaterialSpec::Water(b)) => a == b,
+            (MaterialSpec::Soil(a), MaterialSpec::Soil(b)) => a == b,
+            (MaterialSpec::Model(a), MaterialSpec::Model(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        }
+    }
 }
 
 impl MaterialSpec {
+    /// The material's model: what `Scene::build` asks for its setup (the water and soil
+    /// specs implement it in their plugins' folders, `physics/water/setup.rs` and
+    /// `physics/soil/setup.rs`).
+    pub fn model(&self) -> &dyn MaterialModel {
+        match self {
+            MaterialSpec::Water(w) => w,
+            MaterialSpec::Soil(s) => s,
+            MaterialSpec::Model(m) => m.as_ref(),
+        }
+    }
+
     /// Reference density ρ₀ \[kg/m³\].
     pub fn density(&self) -> f64 {
-        match self {
-            MaterialSpec::Water(w) => w.density,
-            MaterialSpec::Soil(s) => s.density,
-        }
+        self.model().density()
     }
 }
 
@@ -149,7 +174,7 @@ pub struct WallMotionSpec<V: Vector> {
 
 /// A borrowed view of a scene's plain data: what a plugin's setup reads of a scene
 /// (`crate::scene::Scene::parts` makes one; the plugin's own part of the scene, such as its
-/// inflows or its seepage spec, is passed beside it).
+/// inflows or its seepage spec, is passed beside it: `physics/models.rs`).
 #[derive(Clone, Copy, Debug)]
 pub struct SceneParts<'a, V: Vector> {
     /// Particle spacing dx \[m\].
@@ -166,4 +191,8 @@ pub struct SceneParts<'a, V: Vector> {
     pub particle_walls: &'a [ParticleWallSpec<V>],
     /// Repulsive walls.
     pub repulsive_walls: &'a [RepulsiveWallSpec<V>],
+    /// The walls' prescribed motions.
+    pub wall_motions: &'a [WallMotionSpec<V>],
+    /// End time \[s\] (a moving wall's sweep is taken up to it).
+    pub end_time: f64,
 }

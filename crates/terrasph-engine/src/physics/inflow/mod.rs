@@ -33,11 +33,11 @@
 //! The nozzle's work on its buffer particles (the force that holds them at the prescribed
 //! velocity against gravity and the pair forces, −m a·V per unit time) counts as brought in.
 
-pub mod build;
 pub mod nozzle;
 pub mod outlet;
 pub mod reservoir;
 pub mod series;
+pub mod setup;
 pub mod step;
 
 use crate::ground::plugin::SphPlugin;
@@ -182,16 +182,20 @@ pub struct InflowCheckpoint {
     pub series_next: f64,
 }
 
-/// Adds the open-boundary systems. Scheduled by [`crate::Scene::build`] when a scene has an
-/// inflow or an outlet; expects [`Inflows`].
-#[derive(Debug, Default)]
-pub struct InflowPlugin;
+/// Inserts its [`Inflows`] (made by [`setup::InflowSetup`], for a scene with an inflow or an
+/// outlet) and adds the open-boundary systems.
+#[derive(Debug)]
+pub struct InflowPlugin<V: Vector> {
+    /// The open boundaries, inserted by `build`.
+    pub inflows: Inflows<V>,
+}
 
-impl<V: Vector> SphPlugin<V> for InflowPlugin {
+impl<V: Vector> SphPlugin<V> for InflowPlugin<V> {
     fn name(&self) -> &'static str {
         "inflow"
     }
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
+        world.insert_resource(self.inflows.clone());
         use crate::physics::integrator::last_stage;
         world.get_resource_or_insert_with(series::FlowSeries::default);
         // Particles come and go: the energy budget sums in the cache's order (see energy.rs).

@@ -23,9 +23,9 @@
 //! Dry soil with a porosity and permeability is the same model: water that reaches it interacts
 //! through the same pair terms.
 
-pub mod build;
 pub mod coupling;
 pub mod hold;
+pub mod setup;
 
 use crate::ground::plugin::SphPlugin;
 use crate::ground::sets::{ForcesSet, IntegrateSet};
@@ -75,15 +75,20 @@ pub struct SeepageMaterials<V: Vector> {
     pub imposed_gradient: V,
 }
 
-/// Adds the seepage systems. Insert [`SeepageMaterials`] before building.
-#[derive(Debug, Default)]
-pub struct SeepagePlugin;
+/// Inserts its [`SeepageMaterials`] (made by [`setup::SeepageSetup`]) and adds the seepage
+/// systems.
+#[derive(Debug)]
+pub struct SeepagePlugin<V: Vector> {
+    /// The seepage parameters by material, inserted by `build`.
+    pub materials: SeepageMaterials<V>,
+}
 
-impl<V: Vector> SphPlugin<V> for SeepagePlugin {
+impl<V: Vector> SphPlugin<V> for SeepagePlugin<V> {
     fn name(&self) -> &'static str {
         "seepage"
     }
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
+        world.insert_resource(self.materials.clone());
         world.init_resource::<coupling::PoreCouplingStats>();
         schedule.add_systems(coupling::seepage_coupling::<V>.in_set(ForcesSet::Extra));
     }

@@ -12,6 +12,7 @@
 //! stored as `Pressure` (p = −tr σ/3, s_zz included) and `Stress` (the deviator).
 
 pub mod rates;
+pub mod setup;
 pub mod state;
 pub mod update;
 
@@ -63,16 +64,20 @@ pub struct SoilRates {
     pub spin: Vec<glam::DMat3>,
 }
 
-/// Adds the soil systems. Insert [`SoilMaterials`] before building.
+/// Adds the soil systems and inserts its [`SoilMaterials`] (made by [`setup::SoilSetup`]
+/// from the scene's soil materials).
 #[derive(Debug, Default)]
-pub struct SoilPlugin;
+pub struct SoilPlugin {
+    /// The soil parameters by material, inserted by `build`.
+    pub materials: SoilMaterials,
+}
 
 impl<V: Vector> SphPlugin<V> for SoilPlugin {
     fn name(&self) -> &'static str {
         "soil"
     }
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
-        world.get_resource_or_insert_with(SoilMaterials::default);
+        world.insert_resource(self.materials.clone());
         world.get_resource_or_insert_with(SoilRates::default);
         // Stored elastic energy (m/ρ) (p²/2K + s:s/4G) (terrasph-core/src/energy.rs).
         let moduli: Vec<(MaterialId, f64, f64)> = world

@@ -13,6 +13,7 @@ pub mod geometry;
 pub mod motion;
 pub mod particles;
 pub mod repulsive;
+pub mod setup;
 
 use crate::ground::plugin::SphPlugin;
 use crate::ground::sets::{ForcesSet, IntegrateSet, SphSet, StressSet};
@@ -23,17 +24,32 @@ pub use motion::{MovingWall, WallMotions};
 pub use particles::WallParticleModel;
 pub use repulsive::{RepulsiveSegment, RepulsiveWalls};
 
-/// Adds the wall systems the scene needs: extrapolation when it has wall particles
-/// ([`WallParticleModel`] resource present), repulsion when it has repulsive segments, and the
-/// motion systems when a wall moves ([`WallMotions`] present).
-#[derive(Debug, Default)]
-pub struct WallPlugin;
+/// Inserts the wall resources it holds (made by [`setup::WallSetup`] from the scene's walls)
+/// and adds the wall systems the scene needs: extrapolation when it has wall particles
+/// ([`WallParticleModel`]), repulsion when it has repulsive segments, and the motion systems
+/// when a wall moves ([`WallMotions`]).
+#[derive(Debug)]
+pub struct WallPlugin<V: Vector> {
+    /// The particle walls' model (None: no particle walls).
+    pub particles: Option<WallParticleModel<V>>,
+    /// The repulsive segments (empty: none).
+    pub repulsive: RepulsiveWalls<V>,
+    /// The walls' motions (None: every wall fixed).
+    pub motions: Option<WallMotions<V>>,
+}
 
-impl<V: Vector> SphPlugin<V> for WallPlugin {
+impl<V: Vector> SphPlugin<V> for WallPlugin<V> {
     fn name(&self) -> &'static str {
         "walls"
     }
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
+        if let Some(model) = &self.particles {
+            world.insert_resource(model.clone());
+        }
+        world.insert_resource(self.repulsive.clone());
+        if let Some(motions) = &self.motions {
+            world.insert_resource(motions.clone());
+        }
         if world.contains_resource::<WallParticleModel<V>>() {
             schedule.add_systems(particles::extrapolate_wall_state::<V>.in_set(StressSet::Boundary));
         }

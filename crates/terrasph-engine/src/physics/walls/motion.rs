@@ -37,7 +37,7 @@ pub struct MovingSegment<V: Vector> {
     pub motion: u16,
 }
 
-/// The scene's wall motions (inserted by `Scene::build` when a wall moves).
+/// The scene's wall motions (inserted by the [`super::WallPlugin`] when a wall moves).
 #[derive(Resource, Clone, Debug)]
 pub struct WallMotions<V: Vector> {
     /// The motions, by motion index.

@@ -6,6 +6,7 @@
 //!
 //! Continuity and momentum are the core pair pass (the same Eqs. 19 and 22 for every phase).
 
+pub mod setup;
 pub mod state;
 pub mod viscous;
 
@@ -51,16 +52,20 @@ impl WaterMaterials {
     }
 }
 
-/// Adds the water systems. Insert [`WaterMaterials`] before building.
+/// Adds the water systems and inserts its [`WaterMaterials`] (made by [`setup::WaterSetup`]
+/// from the scene's water materials).
 #[derive(Debug, Default)]
-pub struct WaterPlugin;
+pub struct WaterPlugin {
+    /// The water parameters by material, inserted by `build`.
+    pub materials: WaterMaterials,
+}
 
 impl<V: Vector> SphPlugin<V> for WaterPlugin {
     fn name(&self) -> &'static str {
         "water"
     }
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
-        world.get_resource_or_insert_with(WaterMaterials::default);
+        world.insert_resource(self.materials.clone());
         // Stored energy m e(ρ) of the Tait EOS (terrasph-core/src/energy.rs).
         let taits: Vec<(MaterialId, Tait)> = world
             .resource::<WaterMaterials>()

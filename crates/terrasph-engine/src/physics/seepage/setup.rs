@@ -1,15 +1,19 @@
-//! What [`crate::Scene::build`] needs from the seepage plugin: checks, resources, held particles.
+//! The seepage plugin's setup: its checks of the scene's seepage part, its resources, the
+//! held particles, and its plugin values ([`SeepagePlugin`], which inserts
+//! [`SeepageMaterials`], and [`HoldPlugin`]).
 
-use super::{Held, SeepageMaterials, SeepageSoil, SeepageSpec};
+use super::{Held, HoldPlugin, SeepageMaterials, SeepagePlugin, SeepageSoil, SeepageSpec};
 use crate::ground::components::ParticleId;
 use crate::ground::error::BuildError;
+use crate::ground::model_setup::{ModelSetup, SetupState};
+use crate::ground::plugin::SphPlugin;
 use crate::ground::scene_spec::{MaterialSpec, SceneParts};
 use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
 
 /// The seepage resources of a scene that needs the plugin.
 #[derive(Debug)]
-pub struct SeepageSetup<V: Vector> {
+pub struct SeepageResources<V: Vector> {
     /// The resource the coupling pass reads.
     pub materials: SeepageMaterials<V>,
     /// The drag's step limit 0.5/λ \[s\], the smallest over the soil–water material pairs.
@@ -23,7 +27,7 @@ pub struct SeepageSetup<V: Vector> {
 pub fn check<V: Vector>(
     scene: &SceneParts<'_, V>,
     spec: &SeepageSpec<V>,
-) -> Result<Option<SeepageSetup<V>>, BuildError> {
+) -> Result<Option<SeepageResources<V>>, BuildError> {
     for (&m, s) in &spec.soil {
         let name = scene.materials.get(m).map_or("?", |x| x.0.as_str());
         if !matches!(scene.materials.get(m), Some((_, MaterialSpec::Soil(_)))) {
@@ -44,7 +48,7 @@ pub fn check<V: Vector>(
         .iter()
         .filter_map(|(_, m)| match m {
             MaterialSpec::Water(w) => Some(w.density),
-            MaterialSpec::Soil(_) => None,
+            MaterialSpec::Soil(_) | MaterialSpec::Model(_) => None,
         })
         .collect();
     if waters.is_empty() || spec.soil.is_empty() {
@@ -67,7 +71,7 @@ pub fn check<V: Vector>(
     let mut water: Vec<bool> =
         scene.materials.iter().map(|(_, m)| matches!(m, MaterialSpec::Water(_))).collect();
     water.push(false);
-    Ok(Some(SeepageSetup {
+    Ok(Some(SeepageResources {
         materials: SeepageMaterials { soil, water, imposed_gradient: spec.imposed_gradient },
         dt_drag,
     }))
@@ -84,5 +88,42 @@ pub fn insert_held(world: &mut World, held: &[usize]) {
     let entities: Vec<Entity> = q.iter(world).filter(|(_, id)| set.contains(&id.0)).map(|(e, _)| e).collect();
     for e in entities {
         world.entity_mut(e).insert(Held);
+    }
+}
+
+/// The seepage plugin's part of scene building (filled by [`ModelSetup::check`]).
+#[derive(Debug)]
+pub struct SeepageSetup<'a, V: Vector> {
+    spec: &'a SeepageSpec<V>,
+    resources: Option<SeepageResources<V>>,
+}
+
+impl<'a, V: Vector> SeepageSetup<'a, V> {
+    /// The setup of the scene's seepage part `spec`.
+    pub fn new(spec: &'a SeepageSpec<V>) -> Self {
+        SeepageSetup { spec, resources: None }
+    }
+}
+
+impl<V: Vector> ModelSetup<V> for SeepageSetup<'_, V> {
+    /// [`check`]; the drag's step limit into the config; the held particles marked right
+    /// after the bodies are spawned.
+    fn check(&mut self, scene: &SceneParts<'_, V>, state: &mut SetupState<V>) -> Result<(), BuildError> {
+        self.resources = check(scene, self.spec)?;
+        state.dt_drag = self.resources.as_ref().map(|s| s.dt_drag);
+        let held = self.spec.held.clone();
+        state.writes.push(Box::new(move |w: &mut World| insert_held(w, &held)));
+        Ok(())
+    }
+
+    fn plugins(self: Box<Self>, _state: &SetupState<V>) -> Vec<Box<dyn SphPlugin<V>>> {
+        let mut plugins: Vec<Box<dyn SphPlugin<V>>> = Vec::new();
+        if let Some(s) = self.resources {
+            plugins.push(Box::new(SeepagePlugin { materials: s.materials }));
+        }
+        if !self.spec.held.is_empty() {
+            plugins.push(Box::new(HoldPlugin));
+        }
+        plugins
     }
 }

@@ -1,11 +1,14 @@
-//! From the scene's `inflows` and `outlets` to the [`Inflows`] resource (called from
-//! [`crate::Scene::build`]). The plugin reads the scene's plain data through a
+//! The inflow plugin's setup: from the scene's `inflows` and `outlets` to the [`Inflows`]
+//! resource, which its [`InflowPlugin`] inserts; the jets' speeds for the sound-speed rule and
+//! the nozzles' buffers for the default domain. It reads the scene's plain data through a
 //! [`SceneParts`], its own inflows and outlets beside it.
 
-use super::{InflowSpec, Inflows, Nozzle, Outlet, OutletSpec, Reservoir};
+use super::{InflowPlugin, InflowSpec, Inflows, Nozzle, Outlet, OutletSpec, Reservoir};
 use crate::ground::components::MaterialId;
 use crate::ground::config::up_axis;
 use crate::ground::error::BuildError;
+use crate::ground::model_setup::{ModelSetup, SetupState};
+use crate::ground::plugin::SphPlugin;
 use crate::ground::scene_spec::{MaterialSpec, SceneParts};
 use terrasph_core::Vector;
 
@@ -70,7 +73,7 @@ pub fn inflows<V: Vector>(
     let water = |m: usize, name: &str| -> Result<f64, BuildError> {
         match scene.materials.get(m) {
             Some((_, MaterialSpec::Water(w))) => Ok(w.density),
-            Some((mat, MaterialSpec::Soil(_))) => {
+            Some((mat, MaterialSpec::Soil(_) | MaterialSpec::Model(_))) => {
                 Err(BuildError::InflowSoil { inflow: name.to_string(), material: mat.clone() })
             }
             None => Err(BuildError::InflowMaterial { inflow: name.to_string(), material: m }),
@@ -95,4 +98,44 @@ pub fn inflows<V: Vector>(
     }
     f.outlets = outlets.iter().map(Outlet::new).collect();
     Ok(Some(f))
+}
+
+/// The inflow plugin's part of scene building (filled by [`ModelSetup::finish`]).
+#[derive(Debug)]
+pub struct InflowSetup<'a, V: Vector> {
+    specs: (&'a [InflowSpec<V>], &'a [OutletSpec<V>]),
+    inflows: Option<Inflows<V>>,
+}
+
+impl<'a, V: Vector> InflowSetup<'a, V> {
+    /// The setup of the scene's `inflows` and `outlets`.
+    pub fn new(inflows: &'a [InflowSpec<V>], outlets: &'a [OutletSpec<V>]) -> Self {
+        InflowSetup { specs: (inflows, outlets), inflows: None }
+    }
+}
+
+impl<V: Vector> ModelSetup<V> for InflowSetup<'_, V> {
+    /// [`jet_speeds`].
+    fn flow_speeds(&self, scene: &SceneParts<'_, V>, speeds: &mut [Option<f64>]) {
+        for (s, jet) in speeds.iter_mut().zip(jet_speeds(scene, self.specs.0)) {
+            if let Some(v) = jet {
+                *s = Some(s.map_or(v, |a| a.max(v)));
+            }
+        }
+    }
+    /// The nozzles' buffers widen the default domain ([`extent`]).
+    fn place(&mut self, scene: &SceneParts<'_, V>, state: &mut SetupState<V>) -> Result<(), BuildError> {
+        state.extent.extend(extent(scene, self.specs.0));
+        Ok(())
+    }
+    /// [`inflows`], the new particles' ids after every particle of the scene.
+    fn finish(&mut self, scene: &SceneParts<'_, V>, state: &SetupState<V>) -> Result<(), BuildError> {
+        self.inflows = inflows(scene, self.specs.0, self.specs.1, state.next_id)?;
+        Ok(())
+    }
+    fn plugins(self: Box<Self>, _state: &SetupState<V>) -> Vec<Box<dyn SphPlugin<V>>> {
+        self.inflows.map_or_else(Vec::new, |inflows| -> Vec<Box<dyn SphPlugin<V>>> {
+            vec![Box::new(InflowPlugin { inflows })]
+        })
+    }
 }
