@@ -1,6 +1,6 @@
 //! One model's part of scene building: the trait [`ModelSetup`] that each built-in plugin's
 //! `setup.rs` implements (`physics/<model>/setup.rs`) and the [`SetupState`] it fills.
-//! `Scene::build` (`build.rs`) calls every setup of the list of
+//! `Scene::build` (`build/mod.rs`) calls every setup of the list of
 //! `physics/models.rs` stage by stage, each stage in list order, and writes nothing into the
 //! world until the last check has passed:
 //! 1. [`ModelSetup::flow_speeds`] — speeds a material's flow is known to reach (before the
