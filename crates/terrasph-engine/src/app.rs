@@ -74,14 +74,14 @@ impl<V: Vector> std::fmt::Debug for SphAppPlugin<V> {
     }
 }
 
-impl<V: Vector> SphAppPlugin<V> {
+impl<V: crate::build::SceneDimension> SphAppPlugin<V> {
     /// Step `scene` once per run of `schedule` (e.g. `Update` or `FixedUpdate`).
     pub fn new(scene: Scene<V>, schedule: impl ScheduleLabel) -> Self {
         SphAppPlugin { scene: Mutex::new(Some(scene)), schedule: schedule.intern() }
     }
 }
 
-impl<V: Vector> Plugin for SphAppPlugin<V> {
+impl<V: crate::build::SceneDimension> Plugin for SphAppPlugin<V> {
     fn build(&self, app: &mut App) {
         let scene = self.scene.lock().ok().and_then(|mut s| s.take());
         let Some(scene) = scene else { return };

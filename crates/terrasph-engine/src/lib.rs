@@ -37,6 +37,7 @@ pub use services::{
     checkpoint_fields, crater, energy, energy_series, output, output_hooks, probes, watchdog,
 };
 
+pub use build::SceneDimension;
 pub use cache::{CacheColumns, ColumnId, ParticleCache};
 pub use checkpoint::{Checkpoint, CheckpointDir, CheckpointError};
 pub use components::*;

@@ -27,7 +27,44 @@ mod domain;
 
 type Setups<'a, V> = Vec<Box<dyn ModelSetup<V> + 'a>>;
 
-impl<V: Vector> Scene<V> {
+/// The vector types a scene is built for: 2D ([`glam::DVec2`]) and 3D ([`glam::DVec3`]).
+///
+/// Building goes through this trait so that the engine's systems (generic over the vector
+/// type) are compiled and optimised once, in this crate, for both dimensions: a crate that
+/// calls [`Scene::build`] links the code compiled here instead of compiling the engine again
+/// (before, the validation, CLI and test crates each optimised their own copy). Implemented for
+/// the two types only.
+pub trait SceneDimension: Vector {
+    /// [`Scene::build_onto`] for this vector type (call [`Scene::build`] instead).
+    #[doc(hidden)]
+    fn build_scene(
+        scene: Scene<Self>,
+        world: &mut World,
+        schedule: Schedule,
+    ) -> Result<Simulation<Self>, BuildError>;
+}
+
+impl SceneDimension for glam::DVec2 {
+    fn build_scene(
+        scene: Scene<Self>,
+        world: &mut World,
+        schedule: Schedule,
+    ) -> Result<Simulation<Self>, BuildError> {
+        scene.build_generic(world, schedule)
+    }
+}
+
+impl SceneDimension for glam::DVec3 {
+    fn build_scene(
+        scene: Scene<Self>,
+        world: &mut World,
+        schedule: Schedule,
+    ) -> Result<Simulation<Self>, BuildError> {
+        scene.build_generic(world, schedule)
+    }
+}
+
+impl<V: SceneDimension> Scene<V> {
     /// Build the world and the schedule. Only the plugins the scene needs are added:
     /// water systems only with a water material, wall systems only with walls.
     pub fn build(self) -> Result<Simulation<V>, BuildError> {
@@ -51,6 +88,14 @@ impl<V: Vector> Scene<V> {
         world: &mut World,
         schedule: Schedule,
     ) -> Result<Simulation<V>, BuildError> {
+        V::build_scene(self, world, schedule)
+    }
+}
+
+impl<V: Vector> Scene<V> {
+    /// The body of [`Scene::build_onto`], generic over the vector type; compiled in this crate
+    /// for the two [`SceneDimension`]s.
+    fn build_generic(self, world: &mut World, schedule: Schedule) -> Result<Simulation<V>, BuildError> {
         let mut schedule = schedule;
         let scene = self;
         if scene.particles.is_empty() && scene.inflows.is_empty() {
