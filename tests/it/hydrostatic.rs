@@ -4,15 +4,15 @@
 
 use crate::common;
 
-use terrasph_validation::hydrostatic::{Tank, measure};
+use terrasph_validation::hydrostatic::Tank;
 
 #[test]
 fn still_water_keeps_hydrostatic_pressure_and_stays_still() {
     let dx: f64 = 0.04;
-    let mut sim = common::build("hydrostatic.ron", &["resolution.dx=0.04", "time.end=2.0"]);
+    // the same run as `integrators::each_integrator_keeps_still_water_still`'s leap-frog one
+    // (leap-frog is the default), computed once for both
+    let (m, _) = common::coarse_still_water("LeapFrog");
     let tank = Tank::CASE_1;
-    sim.run(|_| true).unwrap();
-    let m = measure(&mut sim, &tank);
     assert_eq!(m.dx, dx);
     // Speeds below 1 % of sqrt(g H).
     let vmax = m.max_speed;

@@ -6,7 +6,7 @@
 use crate::common;
 
 use glam::DVec2;
-use terrasph_validation::hydrostatic::{Tank, measure};
+use terrasph_validation::hydrostatic::Tank;
 
 const INTEGRATORS: [&str; 2] = ["LeapFrog", "Symplectic"];
 
@@ -14,15 +14,12 @@ const INTEGRATORS: [&str; 2] = ["LeapFrog", "Symplectic"];
 fn each_integrator_keeps_still_water_still() {
     let dx: f64 = 0.04;
     for integ in INTEGRATORS {
-        let set = format!("numerics.integrator={integ}");
-        let mut sim = common::build("hydrostatic.ron", &["resolution.dx=0.04", "time.end=2.0", &set]);
-        sim.run(|_| true).unwrap();
+        let (m, steps) = common::coarse_still_water(integ);
         let tank = Tank::CASE_1;
-        let m = measure(&mut sim, &tank);
         let vref = tank.speed_scale();
         eprintln!(
             "{integ}: {} steps, band error {:.3} %, vmax {:.3} % of sqrt(gH), surface spread {:.3} dx",
-            sim.clock().step,
+            steps,
             100.0 * m.band_error,
             100.0 * m.max_speed / vref,
             m.surface_spread / dx

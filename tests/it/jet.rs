@@ -1,10 +1,10 @@
 //! VALIDATION case 9 in a coarse, short variant: the paper's water-jet excavation (Bui et al.
 //! 2007, Fig. 3; `jet_dry.ron`, `jet_saturated.ron`) at dx = 1 cm (1000 particles per phase)
-//! for 20 ms of jet at 1, 25 and 100 m/s. Every run must stay stable (no NaN and no particle
+//! for 10 ms of jet at 1, 25 and 100 m/s. Every run must stay stable (no NaN and no particle
 //! through a wall: the watchdog would stop the run), its total energy must never exceed what
 //! entered, a crater must form at 25 m/s, and the crater must deepen with the jet speed.
 //!
-//! The runs are compared at the same simulated time (t = 20 ms after the jet starts), the
+//! The runs are compared at the same simulated time (t = 10 ms after the jet starts), the
 //! paper's comparison (the same scene run at different jet speeds): at the same jet energy
 //! the 1 m/s jet would need 25³ ≈ 1.6·10⁴ times longer than the 25 m/s one, since the
 //! energy flux ½ ρ v³ w grows as v³. The full case is `terrasph validate jet`.
@@ -15,8 +15,9 @@ use terrasph::engine::*;
 
 /// Spacing of the coarse runs \[m\].
 const DX: f64 = 0.01;
-/// Simulated time of every run \[s\].
-const T_END: f64 = 0.02;
+/// Simulated time of every run \[s\]: the shortest at which the 25 m/s jet has reached the
+/// bed (at 5 ms its crater is still 0 in both scenes, measured 2026-12-17).
+const T_END: f64 = 0.01;
 /// The energy may exceed what entered by at most this fraction of it. The validation plan
 /// (validation/README.md, case 9) says "never above"; the scheme's measured excess sets the
 /// scale instead: at most 1.08·10⁻⁴ of what entered (dry soil at 1 m/s; 1.97·10⁻⁵ saturated at
@@ -111,19 +112,18 @@ fn case9(file: &str, speeds: &[f64], crater_speed: f64) {
 
 #[test]
 fn case9_jet_on_dry_soil_is_stable_and_digs_deeper_with_speed() {
-    // The crater check is at 100 m/s: at this coarse spacing the dry crater after 20 ms at
-    // 25 m/s is 0.018 m, just under 2 dx (measured 2026-12-16 with the scene's water cavitating
-    // at p = 0 and spray kept at rho0; 0.028 m when the spray's density could fall). At the
-    // paper's resolution `terrasph validate jet` checks the crater at 25 m/s.
+    // The crater check is at 100 m/s: at this coarse spacing the dry crater after 10 ms at
+    // 25 m/s is 0.0057 m, under 2 dx; at 100 m/s 0.068 m, 0.18 m wide (1 m/s: 0.0004 m;
+    // measured 2026-12-17; after 20 ms, 0.018 m at 25 m/s). At the paper's resolution
+    // `terrasph validate jet` checks the crater at 25 m/s.
     case9("jet_dry.ron", &[1.0, 25.0, 100.0], 100.0);
 }
 
 #[test]
 fn case9_jet_on_saturated_soil_is_stable_and_digs_deeper_with_speed() {
-    // In 20 ms at 25 m/s the saturated crater stays under 2 dx (0.013 m, measured 2026-12-16
-    // with the scene's water cavitating at p = 0 and spray kept at rho0; 0.009 m with the Tait
-    // water's tension): the pore water resists the skeleton's compression (the reaction of the
-    // pore-pressure term, docs/physics.md), so the jet first loads the layer undrained. It
-    // deepens with speed (0.138 m at 100 m/s).
+    // In 10 ms at 25 m/s the saturated crater stays under 2 dx (0.0076 m, measured 2026-12-17;
+    // 0.013 m after 20 ms): the pore water resists the skeleton's compression (the reaction of
+    // the pore-pressure term, docs/physics.md), so the jet first loads the layer undrained. It
+    // deepens with speed (1 m/s: 0.0001 m; 100 m/s: 0.090 m).
     case9("jet_saturated.ron", &[1.0, 25.0, 100.0], 100.0);
 }

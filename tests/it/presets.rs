@@ -1,5 +1,6 @@
 //! Each numerical preset (`fast`, `balanced`, `accurate`) runs the coarse dam break (L/dx = 14,
-//! to T = 2.6) and the coarse column collapse (dx = 10 mm, H₀/dx = 10, to its end time of 1 s)
+//! to T = 2.6) and the coarse column collapse (dx = 10 mm, H₀/dx = 10, to t = 0.4 s: the
+//! collapse's flow, about 4 √(H₀/g), not the rest of the shipped 1 s, when it lies still)
 //! to the end. The spacing is set after the preset, so only its knobs are exercised.
 
 use crate::common;
@@ -15,11 +16,12 @@ fn each_preset_runs_the_coarse_dam_break_and_column_collapse_to_the_end() {
         let mut dam = common::build("dam_break.ron", &[&preset, "resolution.dx=0.0104", &t_end]);
         let end = dam.run(|_| true).unwrap_or_else(|e| panic!("{p}: dam break: {e}"));
         assert_eq!(end, terrasph::engine::EndReason::EndTime, "{p}");
-        let mut column = common::build("column_collapse.ron", &[&preset, "resolution.dx=0.01"]);
+        let mut column =
+            common::build("column_collapse.ron", &[&preset, "resolution.dx=0.01", "time.end=0.4"]);
         let end = column.run(|_| true).unwrap_or_else(|e| panic!("{p}: column collapse: {e}"));
         assert_eq!(end, terrasph::engine::EndReason::EndTime, "{p}");
         assert!(
-            (column.clock().time - 1.0).abs() < 1e-9,
+            (column.clock().time - 0.4).abs() < 1e-9,
             "{p}: column collapse ended at {}",
             column.clock().time
         );

@@ -26,3 +26,36 @@ pub fn build(name: &str, sets: &[&str]) -> Simulation<DVec2> {
 pub fn with_threads<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(f)
 }
+
+/// The coarse still water of validation case 1 (`hydrostatic.ron` at dx = 0.04 m, to t = 2 s)
+/// with `integrator`, measured, and its step count. Run once per test process and integrator:
+/// `hydrostatic::` and `integrators::` check the same leap-frog run, so it is computed once
+/// and shared (about a quarter of a minute saved per test command).
+pub fn coarse_still_water(integrator: &str) -> (terrasph_validation::hydrostatic::Measures, u64) {
+    use std::sync::{Mutex, OnceLock};
+    type Runs =
+        Mutex<Vec<(String, std::sync::Arc<OnceLock<(terrasph_validation::hydrostatic::Measures, u64)>>)>>;
+    static RUNS: OnceLock<Runs> = OnceLock::new();
+    let cell = {
+        let mut runs = RUNS.get_or_init(Default::default).lock().unwrap();
+        match runs.iter().find(|(name, _)| name == integrator) {
+            Some((_, cell)) => cell.clone(),
+            None => {
+                let cell = std::sync::Arc::new(OnceLock::new());
+                runs.push((integrator.to_string(), cell.clone()));
+                cell
+            }
+        }
+    };
+    cell.get_or_init(|| {
+        let set = format!("numerics.integrator={integrator}");
+        let mut sim = build("hydrostatic.ron", &["resolution.dx=0.04", "time.end=2.0", &set]);
+        sim.run(|_| true).unwrap();
+        let m = terrasph_validation::hydrostatic::measure(
+            &mut sim,
+            &terrasph_validation::hydrostatic::Tank::CASE_1,
+        );
+        (m, sim.clock().step)
+    })
+    .clone()
+}
