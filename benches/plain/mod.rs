@@ -28,11 +28,11 @@ use terrasph::core::{SymTensor, Vector};
 use terrasph::engine::cache::Rates;
 use terrasph::engine::energy::EnergyBudget;
 use terrasph::engine::integrate::step_bound;
-use terrasph::engine::pair_forces::pair_forces_pass;
+use terrasph::engine::pair_forces::{PluginTerms, pair_forces_pass};
 use terrasph::engine::walls::WallParticleModel;
 use terrasph::engine::walls::particles::extrapolate_pass;
 use terrasph::engine::water::WaterMaterials;
-use terrasph::engine::water::state::water_state_pass;
+use terrasph::engine::water::state::{WaterPairTerms, water_state_pass};
 use terrasph::engine::{Density, Position, Velocity};
 use terrasph::engine::{
     DensityMode, HalfDensity, HalfVelocity, Mass, MaterialId, MaterialRegistry, ParticleCache, ParticleId,
@@ -105,6 +105,7 @@ pub struct PlainSim {
     config: SimConfig<DVec2>,
     registry: MaterialRegistry,
     water: WaterMaterials,
+    water_terms: WaterPairTerms,
     wall: WallParticleModel<DVec2>,
 }
 
@@ -170,6 +171,7 @@ impl PlainSim {
             config,
             registry,
             water,
+            water_terms: WaterPairTerms::default(),
             wall,
         }
     }
@@ -282,7 +284,7 @@ impl PlainSim {
     }
 
     fn passes_state(&mut self) {
-        water_state_pass(&mut self.cache, &self.water);
+        water_state_pass(&mut self.cache, &self.water, &mut self.water_terms);
     }
 
     fn passes_walls(&mut self) {
@@ -292,7 +294,8 @@ impl PlainSim {
 
     fn passes_pairs(&mut self) {
         let cfg = &self.config;
-        pair_forces_pass(&mut self.cache, cfg.kernel, cfg.h, cfg.gravity);
+        let terms = PluginTerms { water: Some(&self.water_terms), soil: None };
+        pair_forces_pass(&mut self.cache, terms, cfg.kernel, cfg.h, cfg.gravity);
     }
 
     /// `write_back`: rates, density and pressure into the vectors, in id order with rayon.

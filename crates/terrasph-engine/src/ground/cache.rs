@@ -13,7 +13,9 @@ use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use terrasph_core::{CellGrid, GridSpec, SymTensor, Vector};
 
-/// Per-material constants the hot loops need, indexed by `MaterialId.0`.
+/// Per-material constants the hot loops need, indexed by `MaterialId.0`: generic ones only
+/// (from the [`MaterialRegistry`]); a plugin's own constants of the pair pass live in that
+/// plugin's resource (the water plugin's `WaterPairTerms`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairMaterial {
     /// Artificial viscosity α (Eq. 38).
@@ -24,10 +26,6 @@ pub struct PairMaterial {
     pub group: u8,
     /// Boundary (wall) particle: fixed, takes part in every group's sums.
     pub boundary: bool,
-    /// Dynamic viscosity for the laminar term of Morris et al. (1997) \[Pa·s\]; 0 = off.
-    pub morris_mu: f64,
-    /// Takes part in density diffusion (set by the water plugin).
-    pub diffusive: bool,
     /// Reference density ρ₀ \[kg/m³\].
     pub rho0: f64,
     /// Reference sound speed c₀ \[m/s\].
@@ -45,7 +43,9 @@ pub struct Rates<V: Vector> {
     pub max_phi: f64,
 }
 
-/// Sorted structure-of-arrays copy of the particles (see module doc).
+/// Sorted structure-of-arrays copy of the particles (see module doc): the generic columns
+/// every phase has. A plugin's own per-particle state lives in that plugin's resources, in the
+/// same sorted order (the soil plugin's `ArtificialStress`), or in [`CacheColumns`].
 #[derive(Resource, Debug)]
 pub struct ParticleCache<V: Vector> {
     /// Entity of each sorted particle.
@@ -73,10 +73,6 @@ pub struct ParticleCache<V: Vector> {
     pub stress: Vec<SymTensor>,
     /// Outputs of the force stage.
     pub rates: Vec<Rates<V>>,
-    /// Artificial stress R per particle \[Pa m⁶/kg²\] (soil plugin; empty when off).
-    pub art_stress: Vec<SymTensor>,
-    /// 1/W(dx) for the artificial-stress factor f_ij = W(r_ij)/W(dx).
-    pub art_stress_inv_wdx: f64,
     /// Scratch: packed neighbour records, filled by the pair pass.
     pub records: Vec<NeighbourRecord<V>>,
     /// Sorted indices of boundary particles.
@@ -126,8 +122,6 @@ impl<V: Vector> ParticleCache<V> {
             stress: Vec::new(),
             rates: Vec::new(),
             records: Vec::new(),
-            art_stress: Vec::new(),
-            art_stress_inv_wdx: 0.0,
             boundary: Vec::new(),
             lut: Vec::new(),
             materials: Vec::new(),
@@ -378,8 +372,6 @@ pub fn build_cache<V: Vector>(
                 beta: m.viscosity.beta,
                 group: m.group,
                 boundary: m.boundary,
-                morris_mu: 0.0,
-                diffusive: false,
                 rho0: m.rho0,
                 c0: m.c0,
             })

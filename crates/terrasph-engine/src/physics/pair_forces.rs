@@ -12,12 +12,16 @@
 //!   Σ_j m_j (μ_i + μ_j) x_ij·∇_i W_ij / (ρ_i ρ_j (r_ij² + 0.01 h²)) v_ij.
 //!
 //! Reads the cache's positions, velocities, masses, densities, pressures, sound speeds and
-//! stresses; writes its `rates`. Each particle sums its own neighbours in the grid's fixed
+//! stresses, and the plugins' state of the optional terms with static types
+//! ([`PluginTerms`]: the water plugin's [`WaterPairTerms`], the soil plugin's
+//! [`ArtificialStress`]); writes the cache's `rates`. Each particle sums its own neighbours in the grid's fixed
 //! order, so the result is bit-identical for any number of threads.
 
 use crate::ground::cache::{NeighbourRecord, ParticleCache, Rates};
 use crate::ground::config::SimConfig;
 use crate::ground::kernel::with_kernel;
+use crate::physics::soil::state::ArtificialStress;
+use crate::physics::water::state::WaterPairTerms;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use terrasph_core::artificial_viscosity::EPS;
@@ -26,26 +30,66 @@ use terrasph_core::{Kernel, KernelKind, SymTensor, Vector};
 /// Rayon granularity: particles per task.
 pub const MIN_CHUNK: usize = 256;
 
-/// System: run the pair pass with the scene's kernel.
-pub fn pair_forces<V: Vector>(mut cache: ResMut<ParticleCache<V>>, config: Res<SimConfig<V>>) {
-    pair_forces_pass(&mut cache, config.kernel, config.h, config.gravity);
+/// The plugins' state the fused pair pass reads, with static types (no type-erased columns in
+/// the hot loop): the water plugin's Morris viscosity and diffusive flags per material, the
+/// soil plugin's artificial stress per particle. `None`: that plugin is not in the scene, and
+/// its terms are off.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PluginTerms<'a> {
+    /// The water plugin's terms ([`WaterPairTerms`]).
+    pub water: Option<&'a WaterPairTerms>,
+    /// The soil plugin's artificial stress ([`ArtificialStress`]).
+    pub soil: Option<&'a ArtificialStress>,
+}
+
+/// System: run the pair pass with the scene's kernel (and density diffusion when
+/// `SimConfig::density_diffusion` > 0). Reads the [`ParticleCache`], the config and the
+/// plugins' [`PluginTerms`]; writes the cache's `rates` and `records`.
+pub fn pair_forces<V: Vector>(
+    mut cache: ResMut<ParticleCache<V>>,
+    config: Res<SimConfig<V>>,
+    water: Option<Res<WaterPairTerms>>,
+    soil: Option<Res<ArtificialStress>>,
+) {
+    let terms = PluginTerms { water: water.as_deref(), soil: soil.as_deref() };
+    pair_forces_pass(&mut cache, terms, config.kernel, config.h, config.gravity);
     if config.density_diffusion > 0.0 {
-        density_diffusion_pass(&mut cache, config.kernel, config.h, config.gravity, config.density_diffusion);
+        density_diffusion_pass(
+            &mut cache,
+            terms.water,
+            config.kernel,
+            config.h,
+            config.gravity,
+            config.density_diffusion,
+        );
     }
 }
 
-/// Density diffusion, added to the rates of the pair pass (see the module doc).
+/// Density diffusion, added to the rates of the pair pass (see the module doc), between the
+/// particles that `water` marks diffusive; nothing without the water plugin's terms.
 pub fn density_diffusion_pass<V: Vector>(
     cache: &mut ParticleCache<V>,
+    water: Option<&WaterPairTerms>,
     kernel: KernelKind,
     h: f64,
     g: V,
     delta: f64,
 ) {
-    with_kernel!(kernel, h, V::DIM, |k| diffusion(cache, k, g, delta))
+    let Some(water) = water else { return };
+    if water.diffusive.len() != cache.materials.len() {
+        debug_assert!(false, "the water terms do not cover the cache's materials");
+        return;
+    }
+    with_kernel!(kernel, h, V::DIM, |k| diffusion(cache, &water.diffusive, k, g, delta))
 }
 
-fn diffusion<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, g: V, delta: f64) {
+fn diffusion<V: Vector, K: Kernel>(
+    cache: &mut ParticleCache<V>,
+    diffusive: &[bool],
+    kernel: K,
+    g: V,
+    delta: f64,
+) {
     let ParticleCache { pos, rates, materials, grid, records, .. } = cache;
     let (pos, materials, grid, recs) = (&*pos, &*materials, &*grid, &*records);
     let h = kernel.h();
@@ -54,7 +98,7 @@ fn diffusion<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, g: V
     rates.par_iter_mut().with_min_len(MIN_CHUNK).enumerate().for_each(|(i, out)| {
         let ri = recs[i];
         let mi = materials[ri.mat as usize];
-        if mi.boundary || !mi.diffusive {
+        if mi.boundary || !diffusive[ri.mat as usize] {
             return;
         }
         let k = delta * h * mi.c0;
@@ -69,7 +113,7 @@ fn diffusion<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, g: V
             }
             let rj = recs[j];
             let mj = materials[rj.mat as usize];
-            if mj.boundary || !mj.diffusive || mj.group != mi.group {
+            if mj.boundary || !diffusive[rj.mat as usize] || mj.group != mi.group {
                 return;
             }
             let grad = d * kernel.grad_factor(r2.sqrt());
@@ -81,9 +125,15 @@ fn diffusion<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, g: V
     });
 }
 
-/// The work of [`pair_forces`] on plain data.
-pub fn pair_forces_pass<V: Vector>(cache: &mut ParticleCache<V>, kernel: KernelKind, h: f64, gravity: V) {
-    with_kernel!(kernel, h, V::DIM, |k| pair_pass(cache, k, gravity))
+/// The work of [`pair_forces`] on plain data (without density diffusion).
+pub fn pair_forces_pass<V: Vector>(
+    cache: &mut ParticleCache<V>,
+    terms: PluginTerms<'_>,
+    kernel: KernelKind,
+    h: f64,
+    gravity: V,
+) {
+    with_kernel!(kernel, h, V::DIM, |k| pair_pass(cache, terms, k, gravity))
 }
 
 /// σ·∇W for σ = −p δ + s, in `V`'s space: −p ∇W + s·∇W.
@@ -92,8 +142,14 @@ fn stress_dot<V: Vector>(s: &SymTensor, g: V) -> V {
     V::from3(s.mul_vec3(g.to3()))
 }
 
-/// The pair pass over the whole cache with kernel `kernel` and body force `gravity`.
-pub fn pair_pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, gravity: V) {
+/// The pair pass over the whole cache with kernel `kernel`, body force `gravity` and the
+/// plugins' `terms`.
+pub fn pair_pass<V: Vector, K: Kernel>(
+    cache: &mut ParticleCache<V>,
+    terms: PluginTerms<'_>,
+    kernel: K,
+    gravity: V,
+) {
     let ParticleCache {
         pos,
         vel,
@@ -109,13 +165,12 @@ pub fn pair_pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, 
         grid,
         mat,
         records,
-        art_stress,
-        art_stress_inv_wdx,
         ..
     } = cache;
-    let art: &[SymTensor] = art_stress;
-    let art_on = art.len() == pos.len() && *art_stress_inv_wdx > 0.0;
-    let inv_wdx = *art_stress_inv_wdx;
+    let (art, inv_wdx): (&[SymTensor], f64) = terms.soil.map_or((&[], 0.0), |a| (&a.r, a.inv_wdx));
+    let art_on = art.len() == pos.len() && inv_wdx > 0.0;
+    // The Morris viscosity per material (empty without the water plugin).
+    let morris_mu: &[f64] = terms.water.map_or(&[], |w| &w.morris_mu);
     records.resize(pos.len(), NeighbourRecord::default());
     records.par_iter_mut().with_min_len(4 * MIN_CHUNK).enumerate().for_each(|(i, r)| {
         *r = NeighbourRecord {
@@ -133,7 +188,8 @@ pub fn pair_pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, 
     let h = kernel.h();
     let s2 = kernel.support() * kernel.support();
     let eps_h2 = EPS * h * h;
-    let any_morris = materials.iter().any(|m| m.morris_mu > 0.0);
+    debug_assert!(morris_mu.is_empty() || morris_mu.len() == materials.len());
+    let any_morris = morris_mu.len() == materials.len() && morris_mu.iter().any(|&mu| mu > 0.0);
     rates.par_iter_mut().with_min_len(MIN_CHUNK).enumerate().for_each(|(i, out)| {
         let ri = recs[i];
         let mi = materials[ri.mat as usize];
@@ -183,7 +239,7 @@ pub fn pair_pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K, 
                 }
             }
             if any_morris {
-                let mu = mi.morris_mu + mj.morris_mu;
+                let mu = morris_mu[ri.mat as usize] + morris_mu[rj.mat as usize];
                 if mu > 0.0 {
                     let vv = vel_visc[i] - vel_visc[j];
                     acc += vv * (m * mu * d.dot(grad) / (ri.rho * rj.rho * (r2 + eps_h2)));

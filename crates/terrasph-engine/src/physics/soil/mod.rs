@@ -74,6 +74,7 @@ impl<V: Vector> SphPlugin<V> for SoilPlugin {
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
         world.get_resource_or_insert_with(SoilMaterials::default);
         world.get_resource_or_insert_with(SoilRates::default);
+        world.get_resource_or_insert_with(state::ArtificialStress::default);
         // Stored elastic energy (m/ρ) (p²/2K + s:s/4G) (terrasph-core/src/energy.rs).
         let moduli: Vec<(MaterialId, f64, f64)> = world
             .resource::<SoilMaterials>()

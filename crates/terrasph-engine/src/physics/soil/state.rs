@@ -1,4 +1,5 @@
-//! Soil state before the pair pass: sound speed and artificial stress.
+//! Soil state before the pair pass: sound speed and artificial stress ([`ArtificialStress`],
+//! the soil plugin's column of the fused pair pass).
 
 use super::SoilMaterials;
 use crate::ground::cache::ParticleCache;
@@ -8,6 +9,19 @@ use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use terrasph_core::{Kernel, SymTensor, Vector};
 
+/// The artificial stress R of every particle, in the cache's sorted order, with 1/W(dx) for
+/// the factor f_ij = W(r_ij)/W(dx) (Monaghan 2000; Gray, Monaghan & Swift 2001): the soil
+/// plugin's column of the fused pair pass (`physics::pair_forces`), written by
+/// [`soil_state`] every step. The pair pass adds the term when `r` has one entry per particle
+/// and `inv_wdx > 0`: never without the soil plugin or with ε = 0 for every material.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct ArtificialStress {
+    /// R per particle \[Pa m⁶/kg²\] (empty while no material has ε > 0).
+    pub r: Vec<SymTensor>,
+    /// 1/W(dx) \[m² in 2D, m³ in 3D\] (0 while no material has ε > 0).
+    pub inv_wdx: f64,
+}
+
 /// Exponent n of f_ij^n in the artificial stress term (Monaghan 2000: n = 4).
 pub const ART_STRESS_EXPONENT: i32 = 4;
 
@@ -16,11 +30,13 @@ pub const ART_STRESS_EXPONENT: i32 = 4;
 /// has ε > 0, the artificial stress R_i (Gray, Monaghan & Swift 2001, Eqs. 4.5–4.8): in the
 /// principal frame of the in-plane stress, R'_k = −ε σ'_k/ρ² for tensile σ'_k > 0 (else 0),
 /// rotated back \[Pa m⁶/kg²\]. The pair pass adds Σ_j m_j f_ij⁴ (R_i + R_j)·∇_i W_ij with
-/// f_ij = W(r_ij)/W(dx). Reads cache p, s, ρ; writes cache c, `art_stress`, `has_stress`.
+/// f_ij = W(r_ij)/W(dx). Reads cache p, s, ρ; writes cache c, `has_stress` and the
+/// [`ArtificialStress`].
 pub fn soil_state<V: Vector>(
     mut cache: ResMut<ParticleCache<V>>,
     soil: Res<SoilMaterials>,
     config: Res<SimConfig<V>>,
+    mut art: ResMut<ArtificialStress>,
 ) {
     let cache = &mut *cache;
     cache.has_stress = true;
@@ -35,10 +51,10 @@ pub fn soil_state<V: Vector>(
         return;
     }
     let w_dx = with_kernel!(config.kernel, config.h, V::DIM, |k| k.w(config.dx));
-    cache.art_stress_inv_wdx = 1.0 / w_dx;
+    art.inv_wdx = 1.0 / w_dx;
     let (p, s, rho) = (&cache.p, &cache.stress, &cache.rho);
-    cache.art_stress.resize(p.len(), SymTensor::ZERO);
-    cache.art_stress.par_iter_mut().enumerate().with_min_len(1024).for_each(|(i, r)| {
+    art.r.resize(p.len(), SymTensor::ZERO);
+    art.r.par_iter_mut().enumerate().with_min_len(1024).for_each(|(i, r)| {
         *r = match by_mat.get(mat[i] as usize) {
             Some(Some(sp)) if sp.artificial_stress > 0.0 => {
                 let sigma = s[i] - SymTensor::isotropic(p[i]);

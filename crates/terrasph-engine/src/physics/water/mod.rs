@@ -61,6 +61,7 @@ impl<V: Vector> SphPlugin<V> for WaterPlugin {
     }
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
         world.get_resource_or_insert_with(WaterMaterials::default);
+        world.get_resource_or_insert_with(state::WaterPairTerms::default);
         // Stored energy m e(ρ) of the Tait EOS (terrasph-core/src/energy.rs).
         let taits: Vec<(MaterialId, Tait)> = world
             .resource::<WaterMaterials>()
