@@ -5,9 +5,9 @@
 //! - potential P = −Σ m g·(x − x⁰), accumulated step by step as P ← P − Δt Σ m g·v^{n+½}
 //!   (exact for the leap-frog, x^{n+1} − xⁿ = Δt v^{n+½}, and right across periodic wraps);
 //! - stored E = Σ e_m(m, ρ, p, s), with e_m the stored energy of the particle's material,
-//!   registered by the plugin that owns the material ([`register_stored_energy`]): the water
-//!   plugin registers m e(ρ) (Tait, `terrasph_core::energy::tait_internal_energy`), the soil
-//!   plugin (m/ρ) (p²/2K + s:s/4G) (`terrasph_core::energy::elastic_energy_density`);
+//!   registered by the plugin that owns the material ([`register_stored_model`]): the water
+//!   plugin registers m e(ρ) ([`StoredEnergy::Tait`]), the soil plugin (m/ρ) (p²/2K + s:s/4G)
+//!   ([`StoredEnergy::Elastic`]), a user plugin any function ([`register_stored_energy`]);
 //! - brought in / taken out: energy carried by particles entering or leaving (the nozzles,
 //!   reservoirs and outlets of [`crate::inflow`] add to [`EnergyBudget::brought_in`] /
 //!   [`EnergyBudget::taken_out`]; the potential energy of a particle counts from its birth),
@@ -23,11 +23,13 @@
 use crate::ground::components::*;
 use crate::ground::config::{SimClock, SimConfig};
 use crate::ground::materials::MaterialRegistry;
+use crate::services::per_material::set_for_material;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::sync::Arc;
-use terrasph_core::{SymTensor, Vector};
+use terrasph_core::energy::{elastic_energy_density, tait_internal_energy};
+use terrasph_core::{SymTensor, Tait, Vector};
 
 /// The running energy budget \[J\] (\[J/m\] in 2D).
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -100,47 +102,89 @@ impl EnergyReport {
     }
 }
 
-/// The stored energy of one particle \[J\] (\[J/m\] in 2D) from its mass \[kg\] (\[kg/m\]),
-/// density \[kg/m³\], pressure \[Pa\] and deviatoric stress \[Pa\].
+/// A user model's stored energy of one particle \[J\] (\[J/m\] in 2D) from its mass \[kg\]
+/// (\[kg/m\]), density \[kg/m³\], pressure \[Pa\] and deviatoric stress \[Pa\].
 pub type StoredEnergyFn = Arc<dyn Fn(f64, f64, f64, &SymTensor) -> f64 + Send + Sync>;
 
-/// The stored energy of each material, registered by the plugin that owns the material
-/// ([`register_stored_energy`]); a material without one stores nothing (kinetic and
-/// potential energy only).
-#[derive(Resource, Clone, Default)]
-pub struct StoredEnergies {
-    /// Indexed by `MaterialId.0`.
-    pub by_material: Vec<Option<StoredEnergyFn>>,
+/// How the particles of one material store energy: the built-in models, evaluated without a
+/// virtual call (the budget sums them over every particle every step), or the function a
+/// plugin registered.
+#[derive(Clone)]
+pub enum StoredEnergy {
+    /// m e(ρ) of the Tait equation of state (Bui et al. 2007, Eq. 24;
+    /// `terrasph_core::energy::tait_internal_energy`) \[J\]: the water plugin's.
+    Tait(Tait),
+    /// (m/ρ) (p²/2K + s:s/4G), the linear elastic energy density times the volume
+    /// (`terrasph_core::energy::elastic_energy_density`) \[J\]: the soil plugin's.
+    Elastic {
+        /// Bulk modulus K \[Pa\].
+        bulk: f64,
+        /// Shear modulus G \[Pa\].
+        shear: f64,
+    },
+    /// Any other model: the function its plugin registered ([`register_stored_energy`]).
+    Model(StoredEnergyFn),
 }
 
-impl std::fmt::Debug for StoredEnergies {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_list().entries(self.by_material.iter().map(Option::is_some)).finish()
+impl StoredEnergy {
+    /// Stored energy of one particle \[J\] (\[J/m\] in 2D) from its mass \[kg\] (\[kg/m\]),
+    /// density \[kg/m³\], pressure \[Pa\] and deviatoric stress \[Pa\].
+    #[inline]
+    pub fn of(&self, mass: f64, rho: f64, p: f64, s: &SymTensor) -> f64 {
+        match self {
+            StoredEnergy::Tait(t) => mass * tait_internal_energy(t, rho),
+            StoredEnergy::Elastic { bulk, shear } => mass / rho * elastic_energy_density(p, s, *bulk, *shear),
+            StoredEnergy::Model(f) => f(mass, rho, p, s),
+        }
     }
 }
 
-/// Registers `energy` as the stored energy of the particles of `material` (a plugin calls it
+impl std::fmt::Debug for StoredEnergy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StoredEnergy::Tait(t) => f.debug_tuple("Tait").field(t).finish(),
+            StoredEnergy::Elastic { bulk, shear } => {
+                f.debug_struct("Elastic").field("bulk", bulk).field("shear", shear).finish()
+            }
+            StoredEnergy::Model(_) => f.write_str("Model(..)"),
+        }
+    }
+}
+
+/// The stored energy of each material, registered by the plugin that owns the material
+/// ([`register_stored_model`], [`register_stored_energy`]); a material without one stores
+/// nothing (kinetic and potential energy only).
+#[derive(Resource, Clone, Debug, Default)]
+pub struct StoredEnergies {
+    /// Indexed by `MaterialId.0`.
+    pub by_material: Vec<Option<StoredEnergy>>,
+}
+
+/// Registers `model` as the stored energy of the particles of `material` (a plugin calls it
 /// in its `build` for each material it owns).
+pub fn register_stored_model(world: &mut World, material: MaterialId, model: StoredEnergy) {
+    let mut all = world.get_resource_or_insert_with(StoredEnergies::default);
+    set_for_material(&mut all.by_material, material, model);
+}
+
+/// Registers `energy`, a function of (mass, ρ, p, s) \[J\], as the stored energy of the
+/// particles of `material` ([`StoredEnergy::Model`]; the built-in models register theirs with
+/// [`register_stored_model`]).
 pub fn register_stored_energy(
     world: &mut World,
     material: MaterialId,
     energy: impl Fn(f64, f64, f64, &SymTensor) -> f64 + Send + Sync + 'static,
 ) {
-    let mut all = world.get_resource_or_insert_with(StoredEnergies::default);
-    let m = material.0 as usize;
-    if all.by_material.len() <= m {
-        all.by_material.resize(m + 1, None);
-    }
-    all.by_material[m] = Some(Arc::new(energy));
+    register_stored_model(world, material, StoredEnergy::Model(Arc::new(energy)));
 }
 
 /// How a material stores energy.
-#[derive(Clone)]
+#[derive(Clone, Debug)]
 pub(crate) enum Stored {
     /// Boundary particles: not part of the budget.
     Boundary,
-    /// The function its plugin registered.
-    Model(StoredEnergyFn),
+    /// The model its plugin registered.
+    Model(StoredEnergy),
     /// Anything else: kinetic and potential only.
     Nothing,
 }
@@ -162,9 +206,10 @@ pub(crate) fn stored_models(registry: &MaterialRegistry, stored: Option<&StoredE
 }
 
 /// Stored energy of one particle \[J\].
+#[inline]
 pub(crate) fn stored_energy(model: &Stored, mass: f64, rho: f64, p: f64, s: &SymTensor) -> f64 {
     match model {
-        Stored::Model(f) => f(mass, rho, p, s),
+        Stored::Model(f) => f.of(mass, rho, p, s),
         Stored::Boundary | Stored::Nothing => 0.0,
     }
 }
@@ -221,7 +266,8 @@ pub enum EnergySumOrder {
 
 /// System (`Integrate/Clock`, after the clock): update the budget for the step just taken.
 /// Reads MaterialId, Mass, Velocity, HalfVelocity, Density, Pressure, Stress, the clock, the
-/// gravity and the material models (with inflows also ParticleId and the cache's order);
+/// gravity and the material models (in the cache's order, [`EnergySumOrder::Cache`], also
+/// ParticleId and the cache);
 /// writes [`EnergyBudget`].
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn track_energy<V: Vector>(

@@ -10,5 +10,6 @@ pub mod energy;
 pub mod energy_series;
 pub mod output;
 pub mod output_hooks;
+pub mod per_material;
 pub mod probes;
 pub mod watchdog;

@@ -68,11 +68,7 @@ pub struct DensityRanges {
 /// Registers the density range (lowest, highest) × ρ₀ of `material`'s particles.
 pub fn register_density_range(world: &mut World, material: MaterialId, range: (f64, f64)) {
     let mut all = world.get_resource_or_insert_with(DensityRanges::default);
-    let m = material.0 as usize;
-    if all.by_material.len() <= m {
-        all.by_material.resize(m + 1, None);
-    }
-    all.by_material[m] = Some(range);
+    crate::services::per_material::set_for_material(&mut all.by_material, material, range);
 }
 
 /// State the watchdog keeps between steps (saved in checkpoints).

@@ -88,9 +88,8 @@ impl<V: Vector> SphPlugin<V> for SoilPlugin {
         for (id, k, g) in moduli {
             use crate::services::watchdog::{SOIL_DENSITY_RANGE, register_density_range};
             register_density_range(world, id, SOIL_DENSITY_RANGE);
-            crate::services::energy::register_stored_energy(world, id, move |mass, rho, p, s| {
-                mass / rho * terrasph_core::energy::elastic_energy_density(p, s, k, g)
-            });
+            use crate::services::energy::{StoredEnergy, register_stored_model};
+            register_stored_model(world, id, StoredEnergy::Elastic { bulk: k, shear: g });
         }
         // The soil's stress lives in the `Stress` component: gather it and write it back.
         world.resource_mut::<crate::ground::cache::ParticleCache<V>>().carry_stress = true;

@@ -74,9 +74,8 @@ impl<V: Vector> SphPlugin<V> for WaterPlugin {
             use crate::services::watchdog::{CAVITATED_DENSITY_RANGE, DENSITY_RANGE, register_density_range};
             let range = if tait.cavitates() { CAVITATED_DENSITY_RANGE } else { DENSITY_RANGE };
             register_density_range(world, id, range);
-            crate::services::energy::register_stored_energy(world, id, move |mass, rho, _, _| {
-                mass * terrasph_core::energy::tait_internal_energy(&tait, rho)
-            });
+            use crate::services::energy::{StoredEnergy, register_stored_model};
+            register_stored_model(world, id, StoredEnergy::Tait(tait));
         }
         let _ = world.get_resource_or_insert_with(MaterialRegistry::default);
         schedule.add_systems(state::water_state::<V>.in_set(StressSet::State));
