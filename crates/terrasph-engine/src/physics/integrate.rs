@@ -37,23 +37,33 @@ pub fn step_bound<V: Vector>(
         return StepBound { dt, limit: StepLimit::Fixed };
     }
     let (h, cfl) = (config.h, config.cfl);
-    let mut b = (0..cache.len())
-        .into_par_iter()
-        .with_min_len(1024)
-        .filter(|&i| !mats[cache.mat[i] as usize].boundary)
-        .map(|i| {
-            let m = &mats[cache.mat[i] as usize];
-            let r = &cache.rates[i];
-            particle_bound(
-                cfl,
-                h,
-                cache.c[i],
-                m.viscosity.alpha,
-                m.viscosity.beta,
-                r.max_phi,
-                r.acc.length(),
-                m.nu,
-            )
+    // Fixed chunks, each a plain loop (no call per particle), reduced in order: the first
+    // smallest bound in the cache's order, as a reduction over single particles gives.
+    const CHUNK: usize = 1024;
+    let mut b = cache
+        .mat
+        .par_chunks(CHUNK)
+        .zip(cache.c.par_chunks(CHUNK))
+        .zip(cache.rates.par_chunks(CHUNK))
+        .map(|((mat, c), rates)| {
+            let mut b = StepBound::NONE;
+            for ((&k, &c), r) in mat.iter().zip(c).zip(rates) {
+                let m = &mats[k as usize];
+                if m.boundary {
+                    continue;
+                }
+                b = b.min(particle_bound(
+                    cfl,
+                    h,
+                    c,
+                    m.viscosity.alpha,
+                    m.viscosity.beta,
+                    r.max_phi,
+                    r.acc.length(),
+                    m.nu,
+                ));
+            }
+            b
         })
         .reduce(|| StepBound::NONE, StepBound::min);
     if let Some(max) = config.dt_max {
