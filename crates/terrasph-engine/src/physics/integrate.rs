@@ -14,6 +14,7 @@ use crate::ground::cache::ParticleCache;
 use crate::ground::components::*;
 use crate::ground::config::{RunStatus, SimClock, SimConfig};
 use crate::ground::materials::MaterialRegistry;
+use crate::services::watchdog::failure_context;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use terrasph_core::{StepBound, StepLimit, Vector, particle_bound};
@@ -189,12 +190,10 @@ pub fn watchdog<V: Vector>(
         return;
     }
     if !clock.dt.is_finite() || clock.dt <= 0.0 {
+        let (at, limit) = failure_context(&clock);
         *status = RunStatus::Failed(format!(
-            "step {}, t = {:.6} s: the time step is {} s (limited by {}); the scene is unstable",
-            clock.step,
-            clock.time,
-            clock.dt,
-            limit_text(clock.last_limit)
+            "{at}: the time step is {} s (limited by {limit}); the scene is unstable",
+            clock.dt
         ));
         return;
     }
@@ -231,23 +230,14 @@ pub fn watchdog<V: Vector>(
     if !bad.is_empty() {
         bad.sort_by_key(|b| b.0);
         let first = &bad[0];
+        let (at, limit) = failure_context(&clock);
         *status = RunStatus::Failed(format!(
-            "step {}, t = {:.6} s: {} particle(s) failed; particle {} {}. Likely cause: the time step is too large for the stiffness or the resolution is too coarse (last dt = {:.3e} s, limited by {})",
-            clock.step,
-            clock.time,
+            "{at}: {} particle(s) failed; particle {} {}. Likely cause: the time step is too large for the stiffness or the resolution is too coarse (last dt = {:.3e} s, limited by {limit})",
             bad.len(),
             first.0,
             first.1,
-            clock.dt,
-            limit_text(clock.last_limit)
+            clock.dt
         ));
-    }
-}
-
-fn limit_text(l: Option<StepLimit>) -> String {
-    match l {
-        Some(l) => l.describe().to_string(),
-        None => "nothing yet".to_string(),
     }
 }
 

@@ -6,9 +6,9 @@
 //! 1. Δt collapsing below [`DT_FLOOR_FRACTION`] × the first step's Δt;
 //! 2. density outside [`DENSITY_RANGE`] × ρ₀ (water; [`CAVITATED_DENSITY_RANGE`] for water
 //!    with a cavitation pressure) or [`SOIL_DENSITY_RANGE`] × ρ₀ (soil);
-//! 3. a particle through a wall: more than [`WALL_TOLERANCE`] × dx behind the wall line of
-//!    its nearest wall particle (particle walls, every [`WALL_CHECK_EVERY`] steps), or its
-//!    last move crossing a repulsive-wall segment (every step, 2D);
+//! 3. a particle through a wall — the walls plugin's own check (`physics/walls/checks.rs`,
+//!    its system between [`watchdog_checks`] and [`energy_watchdog`]), with the constants
+//!    [`WALL_TOLERANCE`] and [`WALL_CHECK_EVERY`] and the test [`crosses`] kept here;
 //! 4. total energy above what entered by more than [`ENERGY_GAIN_LIMIT`] × the scene's
 //!    energy scale (see [`crate::energy`]).
 //!
@@ -93,7 +93,7 @@ impl<V: Vector> std::fmt::Debug for OutletHook<V> {
 }
 
 /// Where a failure happened and what limited the last step, for the messages: (`step n, t =
-/// … s`, the step limit's description).
+/// … s`, the step limit's description). Call it on a failure only (it formats a string).
 pub fn failure_context(clock: &SimClock) -> (String, &'static str) {
     let at = format!("step {}, t = {:.6} s", clock.step, clock.time);
     (at, clock.last_limit.map_or("nothing yet", |l| l.describe()))
@@ -171,11 +171,11 @@ pub fn watchdog_checks<V: Vector>(
     if *status != RunStatus::Running {
         return;
     }
-    let (at, limit) = failure_context(&clock);
     // 1. Δt collapse.
     let dt_first = *state.dt_first.get_or_insert(clock.dt);
     let floor = DT_FLOOR_FRACTION * dt_first;
     if !matches!(clock.last_limit, Some(StepLimit::EndTime | StepLimit::Fixed)) && clock.dt < floor {
+        let (at, limit) = failure_context(&clock);
         *status = RunStatus::Failed(format!(
             "{at}: the time step collapsed to {:.3e} s, below the floor {floor:.3e} s ({DT_FLOOR_FRACTION} x the first step {dt_first:.3e} s), limited by {limit}. Likely cause: the stiffness is too high for the resolution or particles are colliding (accelerations growing without bound)",
             clock.dt
@@ -197,6 +197,7 @@ pub fn watchdog_checks<V: Vector>(
         bad.sort_by_key(|b| b.0);
         let ids: Vec<u64> = bad.iter().map(|b| b.0).collect();
         let (_, rho, (rho0, lo, hi)) = bad[0];
+        let (at, limit) = failure_context(&clock);
         *status = RunStatus::Failed(format!(
             "{at}: density of particle(s) {} is out of range: particle {} has {rho:.6e} kg/m^3, {:.3} x the reference {rho0} kg/m^3, outside [{lo}, {hi}] x rho0. Likely cause: the time step is too large or the sound speed too low for the flow (last dt = {:.3e} s, limited by {limit})",
             ids_text(&ids),
@@ -218,11 +219,11 @@ pub fn energy_watchdog(
     if *status != RunStatus::Running {
         return;
     }
-    let (at, limit) = failure_context(&clock);
     // 4. Energy created.
     if let Some(b) = budget {
         let gain = b.total() - (b.initial + b.brought_in - b.taken_out);
         if gain > ENERGY_GAIN_LIMIT * b.scale {
+            let (at, limit) = failure_context(&clock);
             *status = RunStatus::Failed(format!(
                 "{at}: total energy {:.6e} exceeds what entered ({:.6e}) by {gain:.3e}, more than {ENERGY_GAIN_LIMIT} x the scene's energy scale {:.3e} (kinetic {:.3e}, potential {:.3e}, elastic {:.3e}). Likely cause: the time step is too large or the stiffness too high: the scheme is creating energy (last dt = {:.3e} s, limited by {limit})",
                 b.total(),
