@@ -14,6 +14,7 @@ use crate::ground::cache::ParticleCache;
 use crate::ground::components::*;
 use crate::ground::config::{RunStatus, SimClock, SimConfig};
 use crate::ground::materials::MaterialRegistry;
+use crate::services::watchdog::failure_context;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use terrasph_core::{StepBound, StepLimit, Vector, particle_bound};
@@ -37,23 +38,33 @@ pub fn step_bound<V: Vector>(
         return StepBound { dt, limit: StepLimit::Fixed };
     }
     let (h, cfl) = (config.h, config.cfl);
-    let mut b = (0..cache.len())
-        .into_par_iter()
-        .with_min_len(1024)
-        .filter(|&i| !mats[cache.mat[i] as usize].boundary)
-        .map(|i| {
-            let m = &mats[cache.mat[i] as usize];
-            let r = &cache.rates[i];
-            particle_bound(
-                cfl,
-                h,
-                cache.c[i],
-                m.viscosity.alpha,
-                m.viscosity.beta,
-                r.max_phi,
-                r.acc.length(),
-                m.nu,
-            )
+    // Fixed chunks, each a plain loop (no call per particle), reduced in order: the first
+    // smallest bound in the cache's order, as a reduction over single particles gives.
+    const CHUNK: usize = 1024;
+    let mut b = cache
+        .mat
+        .par_chunks(CHUNK)
+        .zip(cache.c.par_chunks(CHUNK))
+        .zip(cache.rates.par_chunks(CHUNK))
+        .map(|((mat, c), rates)| {
+            let mut b = StepBound::NONE;
+            for ((&k, &c), r) in mat.iter().zip(c).zip(rates) {
+                let m = &mats[k as usize];
+                if m.boundary {
+                    continue;
+                }
+                b = b.min(particle_bound(
+                    cfl,
+                    h,
+                    c,
+                    m.viscosity.alpha,
+                    m.viscosity.beta,
+                    r.max_phi,
+                    r.acc.length(),
+                    m.nu,
+                ));
+            }
+            b
         })
         .reduce(|| StepBound::NONE, StepBound::min);
     if let Some(max) = config.dt_max {
@@ -179,12 +190,10 @@ pub fn watchdog<V: Vector>(
         return;
     }
     if !clock.dt.is_finite() || clock.dt <= 0.0 {
+        let (at, limit) = failure_context(&clock);
         *status = RunStatus::Failed(format!(
-            "step {}, t = {:.6} s: the time step is {} s (limited by {}); the scene is unstable",
-            clock.step,
-            clock.time,
-            clock.dt,
-            limit_text(clock.last_limit)
+            "{at}: the time step is {} s (limited by {limit}); the scene is unstable",
+            clock.dt
         ));
         return;
     }
@@ -221,23 +230,14 @@ pub fn watchdog<V: Vector>(
     if !bad.is_empty() {
         bad.sort_by_key(|b| b.0);
         let first = &bad[0];
+        let (at, limit) = failure_context(&clock);
         *status = RunStatus::Failed(format!(
-            "step {}, t = {:.6} s: {} particle(s) failed; particle {} {}. Likely cause: the time step is too large for the stiffness or the resolution is too coarse (last dt = {:.3e} s, limited by {})",
-            clock.step,
-            clock.time,
+            "{at}: {} particle(s) failed; particle {} {}. Likely cause: the time step is too large for the stiffness or the resolution is too coarse (last dt = {:.3e} s, limited by {limit})",
             bad.len(),
             first.0,
             first.1,
-            clock.dt,
-            limit_text(clock.last_limit)
+            clock.dt
         ));
-    }
-}
-
-fn limit_text(l: Option<StepLimit>) -> String {
-    match l {
-        Some(l) => l.describe().to_string(),
-        None => "nothing yet".to_string(),
     }
 }
 

@@ -79,6 +79,7 @@ impl<V: Vector> SphPlugin<V> for SoilPlugin {
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
         world.insert_resource(self.materials.clone());
         world.get_resource_or_insert_with(SoilRates::default);
+        world.get_resource_or_insert_with(state::ArtificialStress::default);
         // Stored elastic energy (m/ρ) (p²/2K + s:s/4G) (terrasph-core/src/energy.rs).
         let moduli: Vec<(MaterialId, f64, f64)> = world
             .resource::<SoilMaterials>()
@@ -92,9 +93,8 @@ impl<V: Vector> SphPlugin<V> for SoilPlugin {
         for (id, k, g) in moduli {
             use crate::services::watchdog::{SOIL_DENSITY_RANGE, register_density_range};
             register_density_range(world, id, SOIL_DENSITY_RANGE);
-            crate::services::energy::register_stored_energy(world, id, move |mass, rho, p, s| {
-                mass / rho * terrasph_core::energy::elastic_energy_density(p, s, k, g)
-            });
+            use crate::services::energy::{StoredEnergy, register_stored_model};
+            register_stored_model(world, id, StoredEnergy::Elastic { bulk: k, shear: g });
         }
         // The soil's stress lives in the `Stress` component: gather it and write it back.
         world.resource_mut::<crate::ground::cache::ParticleCache<V>>().carry_stress = true;
