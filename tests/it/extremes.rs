@@ -169,13 +169,18 @@ fn clumped_pairs(sim: &mut Simulation<glam::DVec2>, dx: f64) -> usize {
     n
 }
 
+/// The vertical cut (c = 1 kPa, H = 0.5 H_c) stands; its top is in tension. Runs at dx = 1 cm
+/// (20 × 10 particles) to 0.1 s, about 30 P-wave transits of the 0.1 m cut, once with the
+/// artificial stress (ε = 0.3) and once without. Measured 2026-12-17 (busy machine, 9.5 s for
+/// both runs; 66 s at dx = 5 mm before): no pair closer than dx/2 with it (asserted none),
+/// none without it either at this setting (reported only; also none at dx = 5 mm to 0.03 s),
+/// largest displacement 7.8e-5 m (asserted < dx; also below the 5 mm of the finer setting).
 #[test]
 fn a_cohesive_cut_under_tension_does_not_clump() {
-    // The vertical cut (c = 1 kPa, H = 0.5 H_c) stands; its top is in tension. 0.1 s is
-    // about 30 P-wave transits of the 0.1 m cut. With the artificial stress (ε = 0.3) no two
-    // particles come closer than dx/2; without it the count is reported.
-    let dx = 0.005;
-    let sets = ["resolution.dx=0.005", "time.end=0.1"];
+    // With the artificial stress no two particles come closer than dx/2; without it the count
+    // is reported.
+    let dx = 0.01;
+    let sets = ["resolution.dx=0.01", "time.end=0.1"];
     let mut on = common::build("vertical_cut.ron", &sets);
     assert_eq!(run_to_end(&mut on), EndReason::EndTime);
     let clumps_on = clumped_pairs(&mut on, dx);

@@ -5,10 +5,17 @@ use crate::common;
 
 use terrasph::engine::MaterialId;
 
+/// A dry layer from the geostatic start stays put for 50 P-wave transits (0.5 s). Runs at
+/// dx = 2 cm (20 × 10 particles; the 50 transits need the whole 0.5 s whatever dx is).
+/// Measured 2026-12-17 (busy machine, 3.4 s): largest speed after 0.1 s 7.5e-4 m/s
+/// (0.53 × 10⁻³ √(gH); asserted < 10⁻³ √(gH)), drift 29 µm (< 1 mm), bottom-row pressure
+/// 3790 Pa against ρ g z (1 + 2K₀)/3 = 3824 Pa (−0.9 %; within 5 %). At dx = 1 cm (before):
+/// 1.0e-3 m/s, 7 µm, −0.8 %, 22 s.
 #[test]
 fn a_soil_layer_at_rest_stays_at_rest_for_50_p_wave_transit_times() {
-    // dx = 1 cm: 40 x 20 particles; c_s = 20.7 m/s, so H/c_s = 9.7 ms and 50 transits = 0.48 s.
-    let mut sim = common::build("soil_at_rest.ron", &["resolution.dx=0.01", "time.end=0.5"]);
+    // dx = 2 cm: 20 x 10 particles; c_s = 20.7 m/s, so H/c_s = 9.7 ms and 50 transits = 0.48 s.
+    let dx = 0.02;
+    let mut sim = common::build("soil_at_rest.ron", &["resolution.dx=0.02", "time.end=0.5"]);
     let (h, g) = (0.2f64, 9.81f64);
     let c_s = sim.materials[0].c0;
     assert!((c_s - 20.657).abs() < 0.01, "P-wave speed {c_s}");
@@ -28,13 +35,14 @@ fn a_soil_layer_at_rest_stays_at_rest_for_50_p_wave_transit_times() {
     }
     let ps = sim.particles();
     let soil: Vec<_> = ps.iter().filter(|p| p.material == MaterialId(0)).collect();
-    // no drift: every particle within a tenth of a spacing of where it started
+    // no drift: every particle within 1 mm of where it started (a tenth of the 1 cm spacing
+    // the test ran at before, a twentieth of today's)
     let drift = soil.iter().map(|p| (p.x - p.x0).length()).fold(0.0, f64::max);
-    // geostatic pressure at the bottom row: rho g z (1 + 2 K0) / 3
+    // geostatic pressure at the bottom row (its centre half a spacing up): rho g z (1 + 2 K0) / 3
     let k0 = 1.0 - 19.8f64.to_radians().sin();
-    let bottom: Vec<_> = soil.iter().filter(|p| p.x0.y < 0.01).collect();
+    let bottom: Vec<_> = soil.iter().filter(|p| p.x0.y < dx).collect();
     let pb = bottom.iter().map(|p| p.p).sum::<f64>() / bottom.len() as f64;
-    let expect = 2650.0 * g * (h - 0.005) * (1.0 + 2.0 * k0) / 3.0;
+    let expect = 2650.0 * g * (h - 0.5 * dx) * (1.0 + 2.0 * k0) / 3.0;
     eprintln!(
         "vmax after settling {vmax_late:.2e} m/s, drift {drift:.2e} m, p_bottom {pb:.0} Pa vs {expect:.0} Pa"
     );
@@ -43,18 +51,23 @@ fn a_soil_layer_at_rest_stays_at_rest_for_50_p_wave_transit_times() {
     assert!((pb - expect).abs() < 0.05 * expect, "bottom pressure {pb} Pa, expected {expect} Pa");
 }
 
-/// Build the coarse column collapse (dx = 5 mm) and run it to `t_end`.
+/// Build the coarse column collapse (dx = 1 cm) and run it to `t_end`.
 fn collapse(t_end: f64) -> terrasph::engine::Simulation<glam::DVec2> {
-    let mut sim =
-        common::build("column_collapse.ron", &["resolution.dx=0.005", &format!("time.end={t_end}")]);
+    let mut sim = common::build("column_collapse.ron", &["resolution.dx=0.01", &format!("time.end={t_end}")]);
     sim.run(|_| true).unwrap();
     sim
 }
 
+/// Validation case 4, coarse: the a = 0.5 column (0.2 m × 0.1 m) collapses and keeps its height
+/// at the wall. Runs at dx = 1 cm (20 × 10 particles) to t = 1.0 s: the coarser deposit creeps
+/// longer (largest speed 1.4e-2 m/s at 0.8 s), so the run is longer than the 0.6 s at 5 mm.
+/// Measured 2026-12-17 (busy machine, 29 s; 76 s at dx = 5 mm, t = 0.6 s before): height at
+/// the wall 0.0998 m (asserted H₀ ± 2 dx; it is also within the 1 cm of the 5 mm setting),
+/// run-out (L∞ − L₀)/L₀ 0.80, largest speed 6.2e-3 m/s (< 0.01).
 #[test]
 fn column_collapse_keeps_its_height_at_the_wall() {
-    let dx = 0.005;
-    let mut sim = collapse(0.6);
+    let dx = 0.01;
+    let mut sim = collapse(1.0);
     assert_eq!(sim.plugins, vec!["core", "soil", "walls"]);
     let names = sim.system_names();
     let has = |s: &str| names.iter().any(|n| n.contains(s));
@@ -109,11 +122,11 @@ fn column_collapse_fails_at_the_rankine_angle_with_associated_flow() {
 }
 
 /// Largest displacement over all soil particles after `t_settle` up to the end, and since the
-/// start \[m\]; coarse variants (dx = 5 mm, E = 1 MPa: the statics do not depend on E).
+/// start \[m\]; coarse variants (dx = 1 cm, E = 1 MPa: the statics do not depend on E).
 fn displacement_after_settling(file: &str, shape: &str, t_settle: f64, t_end: f64) -> (f64, f64) {
     let mat = if file == "slope.ron" { "sand" } else { "clay" };
     let sets = [
-        "resolution.dx=0.005".to_string(),
+        "resolution.dx=0.01".to_string(),
         format!("materials.{mat}.youngs_modulus=1e6"),
         format!("time.end={t_end}"),
         format!("bodies.0.shape={shape}"),
@@ -137,6 +150,11 @@ fn displacement_after_settling(file: &str, shape: &str, t_settle: f64, t_end: f6
     (after, total)
 }
 
+/// Validation case 5, coarse: a φ = 30° slope at 25° stands, one at 40° fails. Runs at
+/// dx = 1 cm; the standing slope from 0.09 s to 0.27 s, the failing one to 0.2 s (it has run out
+/// by then; at 0.15 s it had moved only 9.1 % of H). Measured 2026-12-17 (busy machine,
+/// 8.0 s + 3.4 s; 80 s at dx = 5 mm, both to 0.27 s, before): the 25° slope moves 0.160 % of H
+/// after settling (asserted < 0.2 %), the 40° one 13.4 % of H (asserted > 10 %).
 #[test]
 fn a_slope_at_phi_minus_5_stands_and_at_phi_plus_10_fails() {
     // phi = 30 deg, height 0.1 m, crest at x = 0.1 m, toe at 0.1 + 0.1 / tan(beta)
@@ -150,11 +168,16 @@ fn a_slope_at_phi_minus_5_stands_and_at_phi_plus_10_fails() {
     let (after, _) = displacement_after_settling("slope.ron", &shape(25.0), 0.09, 0.27);
     eprintln!("slope 25 deg: displacement after settling {:.3} % of H", 100.0 * after / h);
     assert!(after < 0.002 * h, "the 25 deg slope moved {after} m after settling");
-    let (_, total) = displacement_after_settling("slope.ron", &shape(40.0), 0.09, 0.27);
+    let (_, total) = displacement_after_settling("slope.ron", &shape(40.0), 0.09, 0.2);
     eprintln!("slope 40 deg: largest displacement {:.1} % of H", 100.0 * total / h);
     assert!(total > 0.1 * h, "the 40 deg slope did not fail: largest displacement {total} m");
 }
 
+/// Validation case 5, coarse: a c = 1 kPa, φ = 0 cut of 0.5 H_c stands, one of 1.5 H_c fails.
+/// Runs at dx = 1 cm; the standing cut from 0.09 s to 0.27 s, the failing one to 0.15 s.
+/// Measured 2026-12-17 (busy machine, 5.8 s + 8.8 s; 143 s at dx = 5 mm, both to 0.27 s,
+/// before): the 0.5 H_c cut moves 0.047 % of H after settling (asserted < 0.2 %), the
+/// 1.5 H_c one 12.7 % of H (asserted > 10 %).
 #[test]
 fn a_vertical_cut_at_half_the_critical_height_stands_and_at_1_5_fails() {
     // c = 1 kPa, phi = 0, gamma = 2000 * 9.81: H_c = 4 c / gamma = 0.204 m
@@ -163,7 +186,7 @@ fn a_vertical_cut_at_half_the_critical_height_stands_and_at_1_5_fails() {
     let (after, _) = displacement_after_settling("vertical_cut.ron", &shape(0.5 * hc), 0.09, 0.27);
     eprintln!("cut 0.5 H_c: displacement after settling {:.3} % of H", 100.0 * after / (0.5 * hc));
     assert!(after < 0.002 * 0.5 * hc, "the 0.5 H_c cut moved {after} m after settling");
-    let (_, total) = displacement_after_settling("vertical_cut.ron", &shape(1.5 * hc), 0.09, 0.27);
+    let (_, total) = displacement_after_settling("vertical_cut.ron", &shape(1.5 * hc), 0.09, 0.15);
     eprintln!("cut 1.5 H_c: largest displacement {:.1} % of H", 100.0 * total / (1.5 * hc));
     assert!(total > 0.1 * 1.5 * hc, "the 1.5 H_c cut did not fail: largest displacement {total} m");
 }
