@@ -10,16 +10,23 @@ const G0: f64 = 9.81;
 
 use terrasph_validation::seepage::rows;
 
+/// Validation case 6, coarse: the 0.1 m saturated column at dx = 5 mm, the row profiles averaged
+/// over 0.15–0.2 s (11 snapshots 5 ms apart). Coarser lattices do not fit the 0.05 m period
+/// (8.3 mm: the neighbour grid needs a period of 0.054 m) or miss σ′_v (7.1 mm: 13.2 % over
+/// 0.2–0.3 s); an earlier window misses p_w (6.2 % over 0.1–0.15 s). Measured 2026-12-17
+/// (busy machine, 42–86 s under a load of 5–10 on 2 cores; 103 s over 0.2–0.3 s before):
+/// p_w within 4.08 % of γ_w z_base at every row (asserted 5 %), σ′_v within 8.83 % of
+/// γ′ z_base (asserted 10 %); over 0.2–0.3 s 2.3 % and 6.9 %.
 #[test]
 fn case6_saturated_column_pore_pressure_and_effective_stress() {
-    let mut sim = common::build("saturated_column.ron", &[]);
+    let mut sim = common::build("saturated_column.ron", &["time.end=0.2"]);
     assert!(sim.plugins.contains(&"seepage"), "{:?}", sim.plugins);
     let (top, dx, n, rho_s, rho_w) = (0.1, 0.005, 0.4, 2650.0, 1000.0);
-    // time average of the row profiles over the last 0.1 s (10 snapshots)
+    // time average of the row profiles over 0.15-0.2 s (11 snapshots)
     let (mut water, mut soil) = (Vec::new(), Vec::new());
     let mut snaps = 0.0;
     for k in 0..=10 {
-        let t = 0.2 + 0.01 * k as f64;
+        let t = 0.15 + 0.005 * k as f64;
         while sim.clock().time < t - 1e-9 {
             sim.step().unwrap();
         }
@@ -113,13 +120,27 @@ fn held_particles_stay_put_under_either_integrator() {
     }
 }
 
+/// Spacing of the coarse case 8 \[m\]: 7 particles across the 0.05 m periodic width, the
+/// coarsest lattice that fits it (at 1/6 of it, 8.3 mm, the neighbour grid needs a period of
+/// 0.054 m).
+const DX_CASE8: f64 = 0.05 / 7.0;
+
+/// Simulated time of the coarse case 8 \[s\].
+const T_CASE8: f64 = 0.12;
+
 /// Mean vertical displacement of the free sand block after the run of `upward_seepage.ron`
-/// with a gradient `ratio` × i_c across the sand.
+/// (at dx = [`DX_CASE8`] to [`T_CASE8`]) with a gradient `ratio` × i_c across the sand.
 fn block_rise(ratio: f64) -> (f64, f64) {
     let i_c = 0.6 * (2650.0 / 1000.0 - 1.0);
     let imposed = ratio * i_c * 0.17 / 0.2;
-    let mut sim =
-        common::build("upward_seepage.ron", &[&format!("seepage_cell.hydraulic_gradient=(0.0, {imposed})")]);
+    let mut sim = common::build(
+        "upward_seepage.ron",
+        &[
+            &format!("seepage_cell.hydraulic_gradient=(0.0, {imposed})"),
+            &format!("resolution.dx={DX_CASE8}"),
+            &format!("time.end={T_CASE8}"),
+        ],
+    );
     sim.run(|_| true).unwrap();
     let ps: Vec<_> =
         sim.particles().into_iter().filter(|p| p.material == MaterialId(0) && p.x0.y > 0.02).collect();
@@ -127,6 +148,12 @@ fn block_rise(ratio: f64) -> (f64, f64) {
     (ps.iter().map(|p| p.x.y - p.x0.y).sum::<f64>() / n, ps.iter().map(|p| p.v.y).sum::<f64>() / n)
 }
 
+/// Validation case 8, coarse: runs at dx = 0.05/7 m (7.1 mm) to 0.12 s. Measured 2026-12-17
+/// (busy machine, 63 s for both runs under a load of 10 on 2 cores, 24 s for the two at 0.1 s
+/// earlier; 123 s at dx = 5 mm to 0.15 s before): at 0.9 i_c the block rose 6.4e-5 m
+/// (asserted < 1e-4) and moves at 2.8e-5 m/s (< 1e-3); at 1.1 i_c it rose 2.21e-4 m (asserted
+/// > 2e-4 and > 3 × the rise below i_c) and rises at 1.29e-3 m/s (> 1e-3). Cheaper settings
+/// fail the rise at 1.1 i_c: 1.95e-4 m at 7.1 mm to 0.1 s, 1.45e-4 m at 5 mm to 0.06 s.
 #[test]
 fn case8_upward_seepage_lifts_the_layer_only_above_the_critical_gradient() {
     // Below i_c the block only swells elastically as the effective stress drops and comes to
@@ -134,7 +161,7 @@ fn case8_upward_seepage_lifts_the_layer_only_above_the_critical_gradient() {
     let (below, v_below) = block_rise(0.9);
     let (above, v_above) = block_rise(1.1);
     eprintln!(
-        "case 8: after 0.15 s the block rose {below:.2e} m (mean v_y {v_below:.2e} m/s) at 0.9 i_c, \
+        "case 8: after {T_CASE8} s the block rose {below:.2e} m (mean v_y {v_below:.2e} m/s) at 0.9 i_c, \
          {above:.2e} m (mean v_y {v_above:.2e} m/s) at 1.1 i_c"
     );
     assert!(below.abs() < 1e-4, "the block moved {below} m at 0.9 i_c");
