@@ -151,8 +151,8 @@ fn block_rise(ratio: f64) -> (f64, f64) {
 /// Validation case 8, coarse: runs at dx = 0.05/7 m (7.1 mm) to 0.12 s. Measured 2026-12-17
 /// (busy machine, 63 s for both runs under a load of 10 on 2 cores, 24 s for the two at 0.1 s
 /// earlier; 123 s at dx = 5 mm to 0.15 s before): at 0.9 i_c the block rose 6.4e-5 m
-/// (asserted < 1e-4) and moves at 2.8e-5 m/s (< 1e-3); at 1.1 i_c it rose 2.21e-4 m (asserted
-/// > 2e-4 and > 3 × the rise below i_c) and rises at 1.29e-3 m/s (> 1e-3). Cheaper settings
+/// (asserted < 1e-4) and moves at 2.8e-5 m/s (< 1e-3); at 1.1 i_c it rose 2.21e-4 m
+/// (asserted > 2e-4 and > 3 × the rise below i_c) and rises at 1.29e-3 m/s (> 1e-3). Cheaper settings
 /// fail the rise at 1.1 i_c: 1.95e-4 m at 7.1 mm to 0.1 s, 1.45e-4 m at 5 mm to 0.06 s.
 #[test]
 fn case8_upward_seepage_lifts_the_layer_only_above_the_critical_gradient() {
