@@ -44,25 +44,22 @@ pub trait SceneDimension: Vector {
     ) -> Result<Simulation<Self>, BuildError>;
 }
 
-impl SceneDimension for glam::DVec2 {
-    fn build_scene(
-        scene: Scene<Self>,
-        world: &mut World,
-        schedule: Schedule,
-    ) -> Result<Simulation<Self>, BuildError> {
-        scene.build_generic(world, schedule)
-    }
+/// The two impls: each an ordinary (non-generic) function of this crate, which is what makes
+/// the engine's systems compiled here.
+macro_rules! scene_dimension {
+    ($($v:ty),*) => {$(
+        impl SceneDimension for $v {
+            fn build_scene(
+                scene: Scene<Self>,
+                world: &mut World,
+                schedule: Schedule,
+            ) -> Result<Simulation<Self>, BuildError> {
+                scene.build_generic(world, schedule)
+            }
+        }
+    )*};
 }
-
-impl SceneDimension for glam::DVec3 {
-    fn build_scene(
-        scene: Scene<Self>,
-        world: &mut World,
-        schedule: Schedule,
-    ) -> Result<Simulation<Self>, BuildError> {
-        scene.build_generic(world, schedule)
-    }
-}
+scene_dimension!(glam::DVec2, glam::DVec3);
 
 impl<V: SceneDimension> Scene<V> {
     /// Build the world and the schedule. Only the plugins the scene needs are added:
