@@ -294,7 +294,8 @@ impl PlainSim {
 
     fn passes_pairs(&mut self) {
         let cfg = &self.config;
-        let terms = PluginTerms { water: Some(&self.water_terms), soil: None, soil_switch: None };
+        let terms =
+            PluginTerms { water: Some(&self.water_terms), soil: None, soil_switch: None, wall_normals: &[] };
         pair_forces_pass(&mut self.cache, terms, cfg.kernel, cfg.h, cfg.gravity);
     }
 

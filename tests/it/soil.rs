@@ -67,7 +67,7 @@ fn collapse(t_end: f64) -> terrasph::engine::Simulation<glam::DVec2> {
 /// the wall 0.0998 m (asserted H₀ ± 2 dx; it is also within the 1 cm of the 5 mm setting),
 /// run-out (L∞ − L₀)/L₀ 0.80, largest speed 6.2e-3 m/s (< 0.01). With the shear limiter
 /// (issue 17): 0.0993 m, run-out 1.64 (the farthest particle, isolated ones included),
-/// 1.56e-3 m/s.
+/// 1.56e-3 m/s; with its wall factor (2026-12-22) 0.0993 m, 1.653, 1.53e-3 m/s.
 #[test]
 fn column_collapse_keeps_its_height_at_the_wall() {
     let dx = 0.01;
@@ -161,8 +161,8 @@ fn displacement_after_settling(file: &str, shape: &str, t_settle: f64, t_end: f6
 /// by then; at 0.15 s it had moved only 9.1 % of H). Measured 2026-12-17 (busy machine,
 /// 8.0 s + 3.4 s; 80 s at dx = 5 mm, both to 0.27 s, before): the 25° slope moves 0.160 % of H
 /// after settling (asserted < 0.2 %), the 40° one 13.4 % of H (asserted > 10 %). With the
-/// shear limiter (issue 17): 0.166 % and 30.0 %; with Balsara's factor as published the 25°
-/// slope creeps, 0.849 %.
+/// shear limiter (issue 17): 0.166 % and 30.0 %, and with its wall factor (2026-12-22)
+/// 0.166 % and 29.9 %; with Balsara's factor as published the 25° slope creeps, 0.849 %.
 #[test]
 fn a_slope_at_phi_minus_5_stands_and_at_phi_plus_10_fails() {
     // phi = 30 deg, height 0.1 m, crest at x = 0.1 m, toe at 0.1 + 0.1 / tan(beta)
@@ -186,7 +186,7 @@ fn a_slope_at_phi_minus_5_stands_and_at_phi_plus_10_fails() {
 /// Measured 2026-12-17 (busy machine, 5.8 s + 8.8 s; 143 s at dx = 5 mm, both to 0.27 s,
 /// before): the 0.5 H_c cut moves 0.047 % of H after settling (asserted < 0.2 %), the
 /// 1.5 H_c one 12.7 % of H (asserted > 10 %). With the shear limiter (issue 17): 0.049 % and
-/// 21.8 %.
+/// 21.8 %, and with its wall factor (2026-12-22) 0.048 % and 21.7 %.
 #[test]
 fn a_vertical_cut_at_half_the_critical_height_stands_and_at_1_5_fails() {
     // c = 1 kPa, phi = 0, gamma = 2000 * 9.81: H_c = 4 c / gamma = 0.204 m
@@ -230,11 +230,12 @@ fn flow_runout_with(a: f64, dx: f64, extra: &[&str]) -> (f64, f64) {
 
 /// Regression band of the soil's flow (issue 17; a coarse run cannot be held to the
 /// experiment, so it is held to itself): the a = 1 column at dx = 1 cm (10 particles across)
-/// and the a = 2 column at dx = 5 mm (10 across), to 0.8 s. Measured 2026-12-17 with the
-/// shipped `column_collapse.ron`: run-out 1.838, H∞/H₀ 0.658 (a = 1) and 4.060, 0.442
-/// (a = 2), the centres below. The band is ± 5 % of the run-out and ± 1 dx of the height:
-/// the limiter's whole effect is +40 % of the run-out at a = 1, dx = 5 mm, and that of
-/// α = β = 1 → 0.1 +39 %
+/// and the a = 2 column at dx = 5 mm (10 across), to 0.8 s. Measured 2026-12-22 with the
+/// shipped `column_collapse.ron` and the limiter's wall factor (docs/physics.md, Artificial
+/// viscosity): run-out 2.133, H∞/H₀ 0.656 (a = 1) and 4.133, 0.451 (a = 2), the centres
+/// below (before the wall factor, 2026-12-17: 1.838, 0.658 and 4.060, 0.442). The band is
+/// ± 5 % of the run-out and ± 1 dx of the height: the limiter's whole effect is +40 % of the
+/// run-out at a = 1, dx = 5 mm, and that of α = β = 1 → 0.1 +39 %
 /// (`validation/study/column_collapse_flow/README.md`), so a change of the soil's
 /// dissipation of even a sixth of that leaves the band; the run is deterministic (the same
 /// numbers on any thread count), so the band is not there for noise.
@@ -254,7 +255,7 @@ fn the_column_collapse_flow_stays_in_its_regression_band() {
 
 /// The paper's Π (`viscosity_switch: Off`, α = β = 1) still runs (issue 17: a scene that
 /// sets it keeps working) and flows less than the default limiter: the a = 1 column at
-/// dx = 1 cm to 0.8 s. Measured 2026-12-22: run-out 1.557 (the limiter's 1.838: −15 %),
+/// dx = 1 cm to 0.8 s. Measured 2026-12-22: run-out 1.557 (the limiter's 2.133: −27 %),
 /// H∞/H₀ 0.731; held to ± 5 % of its own run-out, and below 0.9 × the limiter's.
 #[test]
 fn the_papers_artificial_viscosity_still_runs_and_flows_less() {
@@ -268,10 +269,9 @@ fn the_papers_artificial_viscosity_still_runs_and_flows_less() {
     assert!(r < 0.9 * RUNOUT_A1, "Off: run-out {r} not below 0.9 x {RUNOUT_A1}");
 }
 
-/// Centres of the regression band: measured 2026-12-17 with this branch's
-/// `validation/study/column_collapse_flow/run.py` (the same runs and measures), a = 1 at
-/// dx = 1 cm and a = 2 at dx = 5 mm.
-const RUNOUT_A1: f64 = 1.838;
-const HEIGHT_A1: f64 = 0.658;
-const RUNOUT_A2: f64 = 4.060;
-const HEIGHT_A2: f64 = 0.442;
+/// Centres of the regression band: measured 2026-12-22 by this test (its `eprintln!`), a = 1
+/// at dx = 1 cm and a = 2 at dx = 5 mm.
+const RUNOUT_A1: f64 = 2.133;
+const HEIGHT_A1: f64 = 0.656;
+const RUNOUT_A2: f64 = 4.133;
+const HEIGHT_A2: f64 = 0.451;

@@ -23,6 +23,7 @@ use crate::ground::config::SimConfig;
 use crate::ground::kernel::with_kernel;
 use crate::physics::soil::state::ArtificialStress;
 use crate::physics::soil::switch::ViscositySwitchFactors;
+use crate::physics::walls::WallNormals;
 use crate::physics::water::state::WaterPairTerms;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
@@ -36,8 +37,8 @@ pub const MIN_CHUNK: usize = 256;
 /// the hot loop): the water plugin's Morris viscosity and diffusive flags per material, the
 /// soil plugin's artificial stress per particle. `None`: that plugin is not in the scene, and
 /// its terms are off.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct PluginTerms<'a> {
+#[derive(Clone, Copy, Debug)]
+pub struct PluginTerms<'a, V: Vector> {
     /// The water plugin's terms ([`WaterPairTerms`]).
     pub water: Option<&'a WaterPairTerms>,
     /// The soil plugin's artificial stress ([`ArtificialStress`]).
@@ -45,6 +46,8 @@ pub struct PluginTerms<'a> {
     /// The soil plugin's limiter of Π ([`ViscositySwitchFactors`]; `None` or empty: Π of
     /// Eq. 38 unscaled).
     pub soil_switch: Option<&'a ViscositySwitchFactors>,
+    /// The wall particles' normals ([`WallNormals`], cache order; empty: none known).
+    pub wall_normals: &'a [V],
 }
 
 /// System: run the pair pass with the scene's kernel (and density diffusion when
@@ -56,9 +59,14 @@ pub fn pair_forces<V: Vector>(
     water: Option<Res<WaterPairTerms>>,
     soil: Option<Res<ArtificialStress>>,
     soil_switch: Option<Res<ViscositySwitchFactors>>,
+    wall_normals: Option<Res<WallNormals<V>>>,
 ) {
-    let terms =
-        PluginTerms { water: water.as_deref(), soil: soil.as_deref(), soil_switch: soil_switch.as_deref() };
+    let terms = PluginTerms {
+        water: water.as_deref(),
+        soil: soil.as_deref(),
+        soil_switch: soil_switch.as_deref(),
+        wall_normals: wall_normals.as_deref().map_or(&[], |w| &w.n),
+    };
     pair_forces_pass(&mut cache, terms, config.kernel, config.h, config.gravity);
     if config.density_diffusion > 0.0 {
         density_diffusion_pass(
@@ -135,7 +143,7 @@ fn diffusion<V: Vector, K: Kernel>(
 /// The work of [`pair_forces`] on plain data (without density diffusion).
 pub fn pair_forces_pass<V: Vector>(
     cache: &mut ParticleCache<V>,
-    terms: PluginTerms<'_>,
+    terms: PluginTerms<'_, V>,
     kernel: KernelKind,
     h: f64,
     gravity: V,
@@ -149,11 +157,23 @@ fn stress_dot<V: Vector>(s: &SymTensor, g: V) -> V {
     V::from3(s.mul_vec3(g.to3()))
 }
 
+/// The limiter's factor of Π between a soil particle of factor `f_i` and a wall particle of
+/// unit normal `n` (zero: unknown), at relative velocity `v_ij` \[m/s\]:
+/// max(f_i, (v_ij·n)²/|v_ij|²) while the particle approaches the wall (v_ij·n < 0), else f_i
+/// (docs/physics.md, Artificial viscosity): sliding along the wall is a shear and keeps f_i,
+/// a particle driven into the wall is a compression and gets up to the full Π.
+#[inline]
+pub fn wall_factor<V: Vector>(f_i: f64, v_ij: V, n: V) -> f64 {
+    let vn = v_ij.dot(n);
+    let v2 = v_ij.length_squared();
+    if vn < 0.0 && v2 > 0.0 { f_i.max(vn * vn / v2) } else { f_i }
+}
+
 /// The pair pass over the whole cache with kernel `kernel`, body force `gravity` and the
 /// plugins' `terms`.
 pub fn pair_pass<V: Vector, K: Kernel>(
     cache: &mut ParticleCache<V>,
-    terms: PluginTerms<'_>,
+    terms: PluginTerms<'_, V>,
     kernel: K,
     gravity: V,
 ) {
@@ -177,8 +197,10 @@ pub fn pair_pass<V: Vector, K: Kernel>(
     let (art, inv_wdx): (&[SymTensor], f64) = terms.soil.map_or((&[], 0.0), |a| (&a.r, a.inv_wdx));
     let art_on = art.len() == pos.len() && inv_wdx > 0.0;
     // Π_ij scaled by the soil's limiter (empty: off, Π as Eq. 38).
-    let switch: &[f64] = terms.soil_switch.map_or(&[], |s| &s.f);
-    let switch_on = switch.len() == pos.len();
+    let (switch, limited): (&[f64], &[bool]) = terms.soil_switch.map_or((&[], &[]), |s| (&s.f, &s.limited));
+    let switch_on = switch.len() == pos.len() && limited.len() == materials.len();
+    let normals = terms.wall_normals;
+    let normals_on = switch_on && normals.len() == pos.len();
     // The Morris viscosity per material (empty without the water plugin).
     let morris_mu: &[f64] = terms.water.map_or(&[], |w| &w.morris_mu);
     records.resize(pos.len(), NeighbourRecord::default());
@@ -230,6 +252,17 @@ pub fn pair_pass<V: Vector, K: Kernel>(
             drho += m * vij.dot(grad);
             // Eq. 22, pressure part, and Eqs. 38–40
             let vx = vij.dot(d);
+            // Π's factor: 1, or the limiter's (docs/physics.md, Artificial viscosity)
+            let mut f = 1.0;
+            if switch_on {
+                f = if !mj.boundary {
+                    0.5 * (switch[i] + switch[j])
+                } else if normals_on && limited[ri.mat as usize] {
+                    wall_factor(switch[i], vij, normals[j])
+                } else {
+                    switch[i]
+                };
+            }
             let mut scalar = ri.pr2 + rj.pr2;
             if vx < 0.0 {
                 let phi = h * vx / (r2 + eps_h2);
@@ -237,12 +270,7 @@ pub fn pair_pass<V: Vector, K: Kernel>(
                 let alpha = 0.5 * (mi.alpha + mj.alpha);
                 let beta = 0.5 * (mi.beta + mj.beta);
                 let pi = (-alpha * 0.5 * (ri.c + rj.c) * phi + beta * phi * phi) * (2.0 / (ri.rho + rj.rho));
-                if switch_on {
-                    let f = if mj.boundary { switch[i] } else { 0.5 * (switch[i] + switch[j]) };
-                    scalar += pi * f;
-                } else {
-                    scalar += pi;
-                }
+                scalar += pi * f;
             }
             acc -= grad * (m * scalar);
             if has_stress {
@@ -264,4 +292,28 @@ pub fn pair_pass<V: Vector, K: Kernel>(
         });
         *out = Rates { acc: acc + gravity, drho, max_phi };
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wall_factor;
+    use glam::DVec2;
+
+    #[test]
+    fn against_a_wall_the_limiter_keeps_sliding_and_lifts_to_one_for_a_head_on_approach() {
+        let (f_i, up) = (0.1, DVec2::Y);
+        // v_ij = v_i − v_w: sliding along the floor keeps the soil's own factor
+        assert_eq!(wall_factor(f_i, DVec2::new(2.0, 0.0), up), f_i);
+        // driven straight into the floor: the full Π
+        assert_eq!(wall_factor(f_i, DVec2::new(0.0, -1.0), up), 1.0);
+        // leaving it: f_i (Π is zero anyway while the pair separates)
+        assert_eq!(wall_factor(f_i, DVec2::new(0.0, 1.0), up), f_i);
+        // at 45°: cos² = 1/2
+        assert!((wall_factor(f_i, DVec2::new(1.0, -1.0), up) - 0.5).abs() < 1e-15);
+        // a glancing approach whose cos² is below f_i keeps f_i
+        assert_eq!(wall_factor(f_i, DVec2::new(10.0, -1.0), up), f_i);
+        // at rest, or with the wall's normal unknown (zero): f_i
+        assert_eq!(wall_factor(f_i, DVec2::ZERO, up), f_i);
+        assert_eq!(wall_factor(f_i, DVec2::new(0.0, -1.0), DVec2::ZERO), f_i);
+    }
 }

@@ -21,7 +21,7 @@ use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
 
 pub use motion::{MovingWall, WallMotions};
-pub use particles::WallParticleModel;
+pub use particles::{WallNormals, WallParticleModel};
 pub use repulsive::{RepulsiveSegment, RepulsiveWalls};
 
 /// Inserts the wall resources it holds (made by [`setup::WallSetup`] from the scene's walls)
@@ -51,6 +51,7 @@ impl<V: Vector> SphPlugin<V> for WallPlugin<V> {
             world.insert_resource(motions.clone());
         }
         if world.contains_resource::<WallParticleModel<V>>() {
+            world.insert_resource(WallNormals::<V>::default());
             schedule.add_systems(particles::extrapolate_wall_state::<V>.in_set(StressSet::Boundary));
         }
         if world.get_resource::<RepulsiveWalls<V>>().is_some_and(|w| !w.segments.is_empty()) {

@@ -28,6 +28,17 @@ pub struct WallParticleModel<V: Vector> {
     pub dx: f64,
 }
 
+/// The unit normal into the fluid of every wall particle, in the cache's sorted order (zero
+/// for a particle that is not a wall particle or whose normal is unknown). Written by
+/// [`extrapolate_wall_state`] every step; the pair pass reads it to damp, by the soil's
+/// artificial viscosity, only the approach normal to a wall (docs/physics.md, Artificial
+/// viscosity).
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct WallNormals<V: Vector> {
+    /// n_w \[-\] per particle of the cache.
+    pub n: Vec<V>,
+}
+
 /// Largest ratio d_w/d_f of the no-slip mirror (Morris et al. 1997 cap β at 1.5 on
 /// 1 + d_w/d_f for one particle; here it applies to the kernel-averaged fluid).
 pub const MAX_MIRROR_RATIO: f64 = 6.0;
@@ -45,13 +56,27 @@ pub const MAX_MIRROR_RATIO: f64 = 6.0;
 /// for a fixed wall, ḋ(t) for a moving one ([`super::motion`]); a_w = 0 (the prescribed
 /// motions are piecewise linear in time). Reads cache positions, velocities, densities,
 /// pressures; writes the wall particles' cache pressure, density, sound speed and
-/// `vel_visc`.
+/// `vel_visc`, and their normals into [`WallNormals`].
 pub fn extrapolate_wall_state<V: Vector>(
     mut cache: ResMut<ParticleCache<V>>,
     model: Res<WallParticleModel<V>>,
     config: Res<SimConfig<V>>,
+    mut normals: ResMut<WallNormals<V>>,
 ) {
     extrapolate_pass(&mut cache, &model, config.gravity, config.kernel, config.h);
+    wall_normals(&cache, &model, &mut normals.n);
+}
+
+/// Fill `out` with the unit normal of every wall particle of `cache` (zero elsewhere).
+pub fn wall_normals<V: Vector>(cache: &ParticleCache<V>, model: &WallParticleModel<V>, out: &mut Vec<V>) {
+    out.clear();
+    out.resize(cache.len(), V::ZERO);
+    for &w in &cache.boundary {
+        let w = w as usize;
+        if let Some((n, _)) = model.normal_by_id.get(cache.id[w] as usize).copied().flatten() {
+            out[w] = n;
+        }
+    }
 }
 
 /// The work of [`extrapolate_wall_state`] on plain data: gravity `g` \[m/s²\], smoothing
