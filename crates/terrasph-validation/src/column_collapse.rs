@@ -23,7 +23,7 @@ use terrasph_engine::{MaterialId, SimConfig, Simulation};
 
 use crate::report::{CaseReport, Check, RunInfo, Table, Verdict};
 use crate::svg::{LegendAt, Marker, PALETTE, Plot};
-use crate::{Case, Event, RunSpec, ValidationError, sig, workspace_root};
+use crate::{Case, Event, RunSpec, ValidationError, sig, sig_trim, workspace_root};
 
 /// Initial column height of every run \[m\].
 pub const H0: f64 = 0.1;
@@ -319,6 +319,56 @@ pub fn read_convergence(path: &Path) -> Result<Vec<ConvergenceRow>, ValidationEr
         return Err(bad("no data rows".into()));
     }
     Ok(rows)
+}
+
+/// The issue's convergence criterion: the run-out changes by less than this fraction between
+/// the two finest spacings.
+pub const CONVERGED_WITHIN: f64 = 0.05;
+
+/// The report's note on convergence, from the study's rows: for each a, the change of the
+/// run-out between its two finest spacings, and whether it is within [`CONVERGED_WITHIN`].
+pub fn convergence_note(rows: &[ConvergenceRow]) -> String {
+    let mut ratios: Vec<f64> = rows.iter().map(|r| r.a).collect();
+    ratios.sort_by(f64::total_cmp);
+    ratios.dedup();
+    let mut parts = Vec::new();
+    let (mut met, mut open) = (Vec::new(), Vec::new());
+    for a in ratios {
+        let mut of_a: Vec<&ConvergenceRow> = rows.iter().filter(|r| r.a == a).collect();
+        of_a.sort_by(|p, q| q.dx_mm.total_cmp(&p.dx_mm));
+        let [.., coarse, fine] = of_a.as_slice() else {
+            parts.push(format!("a = {}: one spacing only", sig_trim(a, 2)));
+            open.push(sig_trim(a, 2));
+            continue;
+        };
+        let change = (fine.run_out - coarse.run_out) / coarse.run_out;
+        parts.push(format!(
+            "a = {}, {} → {} across {} ({} → {})",
+            sig_trim(a, 2),
+            sig_trim(coarse.across, 3),
+            sig_trim(fine.across, 3),
+            percent(fine.run_out, coarse.run_out),
+            sig_trim(coarse.run_out, 4),
+            sig_trim(fine.run_out, 4)
+        ));
+        if change.abs() < CONVERGED_WITHIN { met.push(sig_trim(a, 2)) } else { open.push(sig_trim(a, 2)) }
+    }
+    let verdict = match (met.is_empty(), open.is_empty()) {
+        (_, true) => format!("converged (below {} %) at every a", 100.0 * CONVERGED_WITHIN),
+        (true, _) => format!("not yet converged (below {} %) at any a", 100.0 * CONVERGED_WITHIN),
+        _ => format!(
+            "converged (below {} %) at a = {}, not yet at a = {}",
+            100.0 * CONVERGED_WITHIN,
+            met.join(", "),
+            open.join(", ")
+        ),
+    };
+    format!(
+        "The run-out between the two finest spacings of the convergence table: {}: {verdict}. \
+         The final profiles and the failure line of the rods at a = 0.5 (Bui et al. 2008) could \
+         not be retrieved here: only the fitted laws are compared.",
+        parts.join("; ")
+    )
 }
 
 /// Relative error (value − reference)/reference as a signed percentage text.
@@ -621,17 +671,7 @@ pub fn run(out: &Path, progress: &mut dyn FnMut(Event<'_>)) -> Result<CaseReport
     for (stem, _, caption) in &stems {
         r.figures.push((format!("{stem}.png"), (*caption).into()));
     }
-    r.notes.push(
-        "For a ≥ 1 the run-out converges from about 40 particles across L₀ (the convergence \
-         table: a = 1, 40 → 80 across +2.8 %; a = 2, 40 → 60 +1.0 %; a = 3, 27 → 40 −0.4 %); at \
-         the shipped 2.5 mm the slender columns have fewer (a = 3: 13 across), so their run-out \
-         is shorter than the converged one. At a = 0.5 the wide deposit's thin tail needs more: \
-         40 → 80 across +24 %, 80 → 160 across +3.2 % (1.604 → 1.656), so the shipped 80 \
-         across is within 3.2 % of the finest run. The final \
-         profiles and the failure line of the rods at a = 0.5 (Bui et al. 2008) could not be \
-         retrieved here: only the fitted laws are compared."
-            .into(),
-    );
+    r.notes.push(convergence_note(&convergence));
     r.notes.push(
         "The failure angle is judged against Rankine's active wedge, 45° + φ/2, an \
          associated-flow result. With the paper's non-dilatant return (ψ = 0) the surface \
@@ -682,6 +722,21 @@ mod tests {
             rows += 1;
         }
         assert_eq!(rows, 4);
+    }
+
+    #[test]
+    fn the_convergence_note_says_where_the_run_out_has_converged() {
+        let row = |a, dx_mm, across, run_out| ConvergenceRow { a, dx_mm, across, run_out, h_ratio: 0.5 };
+        let rows = [row(1.0, 2.5, 40.0, 3.0), row(1.0, 1.25, 80.0, 3.36), row(2.0, 5.0, 10.0, 4.0)]
+            .into_iter()
+            .chain([row(2.0, 2.5, 20.0, 6.0), row(2.0, 1.25, 40.0, 6.12)])
+            .collect::<Vec<_>>();
+        let note = convergence_note(&rows);
+        assert!(note.contains("a = 1, 40 → 80 across 12 % (3 → 3.36)"), "{note}");
+        assert!(note.contains("a = 2, 20 → 40 across 2.0 % (6 → 6.12)"), "{note}");
+        assert!(note.contains("converged (below 5 %) at a = 2, not yet at a = 1"), "{note}");
+        let one = convergence_note(&rows[..1]);
+        assert!(one.contains("a = 1: one spacing only: not yet converged (below 5 %) at any a"), "{one}");
     }
 
     #[test]
