@@ -61,7 +61,7 @@ pub enum Command {
     ///
     /// Without a CASE it runs all seven, about 2 hours. Measured on the project's 2-core
     /// machine on 1 thread: hydrostatic 47 s, dam-break 2 min 08 s, poiseuille 12 s
-    /// (2026-12-16), column-collapse 10 min 25 s, slope-and-cut 15 min, seepage 19 min, jet
+    /// (2026-12-16), column-collapse 10 min, slope-and-cut 15 min, seepage 19 min, jet
     /// 71 min (2026-12-22, each beside another run).
     #[command(after_help = "Example:\n  terrasph validate dam-break --out validation/report")]
     Validate(ValidateArgs),

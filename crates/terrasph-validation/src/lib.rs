@@ -96,8 +96,8 @@ impl Case {
             Case::Hydrostatic => 47.0,
             Case::DamBreak => 128.0,
             Case::Poiseuille => 12.0,
-            Case::ColumnCollapse => 625.0,
-            Case::SlopeAndCut => 901.0,
+            Case::ColumnCollapse => 598.0,
+            Case::SlopeAndCut => 909.0,
             Case::Seepage => 1153.0,
             Case::Jet => 4290.0,
         }
