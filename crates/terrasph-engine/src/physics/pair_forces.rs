@@ -35,8 +35,8 @@ pub const MIN_CHUNK: usize = 256;
 
 /// The plugins' state the fused pair pass reads, with static types (no type-erased columns in
 /// the hot loop): the water plugin's Morris viscosity and diffusive flags per material, the
-/// soil plugin's artificial stress per particle. `None`: that plugin is not in the scene, and
-/// its terms are off.
+/// soil plugin's artificial stress and limiter per particle, the walls' normals. `None` (or
+/// empty): that plugin is not in the scene, and its terms are off.
 #[derive(Clone, Copy, Debug)]
 pub struct PluginTerms<'a, V: Vector> {
     /// The water plugin's terms ([`WaterPairTerms`]).
@@ -252,17 +252,6 @@ pub fn pair_pass<V: Vector, K: Kernel>(
             drho += m * vij.dot(grad);
             // Eq. 22, pressure part, and Eqs. 38–40
             let vx = vij.dot(d);
-            // Π's factor: 1, or the limiter's (docs/physics.md, Artificial viscosity)
-            let mut f = 1.0;
-            if switch_on {
-                f = if !mj.boundary {
-                    0.5 * (switch[i] + switch[j])
-                } else if normals_on && limited[ri.mat as usize] {
-                    wall_factor(switch[i], vij, normals[j])
-                } else {
-                    switch[i]
-                };
-            }
             let mut scalar = ri.pr2 + rj.pr2;
             if vx < 0.0 {
                 let phi = h * vx / (r2 + eps_h2);
@@ -270,6 +259,16 @@ pub fn pair_pass<V: Vector, K: Kernel>(
                 let alpha = 0.5 * (mi.alpha + mj.alpha);
                 let beta = 0.5 * (mi.beta + mj.beta);
                 let pi = (-alpha * 0.5 * (ri.c + rj.c) * phi + beta * phi * phi) * (2.0 / (ri.rho + rj.rho));
+                // Π's factor: 1, or the limiter's (docs/physics.md, Artificial viscosity)
+                let f = if !switch_on {
+                    1.0
+                } else if !mj.boundary {
+                    0.5 * (switch[i] + switch[j])
+                } else if normals_on && limited[ri.mat as usize] {
+                    wall_factor(switch[i], vij, normals[j])
+                } else {
+                    switch[i]
+                };
                 scalar += pi * f;
             }
             acc -= grad * (m * scalar);
