@@ -742,7 +742,7 @@ mod tests {
     #[test]
     fn the_convergence_file_reads_and_holds_the_shipped_spacing() {
         let rows = read_convergence(&workspace_root().join(CONVERGENCE_CSV)).unwrap();
-        assert_eq!(rows.len(), 13);
+        assert_eq!(rows.len(), 14);
         for a in [1.0, 2.0, 3.0] {
             assert!(rows.iter().any(|r| r.a == a && r.dx_mm == DX_SHIPPED * 1e3), "a = {a}");
         }
