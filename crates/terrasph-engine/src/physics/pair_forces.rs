@@ -197,8 +197,8 @@ pub fn pair_pass<V: Vector, K: Kernel>(
     let (art, inv_wdx): (&[SymTensor], f64) = terms.soil.map_or((&[], 0.0), |a| (&a.r, a.inv_wdx));
     let art_on = art.len() == pos.len() && inv_wdx > 0.0;
     // Π_ij scaled by the soil's limiter (empty: off, Π as Eq. 38).
-    let (switch, limited): (&[f64], &[bool]) = terms.soil_switch.map_or((&[], &[]), |s| (&s.f, &s.limited));
-    let switch_on = switch.len() == pos.len() && limited.len() == materials.len();
+    let switch: &[f64] = terms.soil_switch.map_or(&[], |s| &s.f);
+    let switch_on = switch.len() == pos.len();
     let normals = terms.wall_normals;
     let normals_on = switch_on && normals.len() == pos.len();
     // The Morris viscosity per material (empty without the water plugin).
@@ -264,7 +264,8 @@ pub fn pair_pass<V: Vector, K: Kernel>(
                     1.0
                 } else if !mj.boundary {
                     0.5 * (switch[i] + switch[j])
-                } else if normals_on && limited[ri.mat as usize] {
+                } else if normals_on {
+                    // f_i = 1 (a particle without a limiter) stays 1
                     wall_factor(switch[i], vij, normals[j])
                 } else {
                     switch[i]
@@ -314,5 +315,9 @@ mod tests {
         // at rest, or with the wall's normal unknown (zero): f_i
         assert_eq!(wall_factor(f_i, DVec2::ZERO, up), f_i);
         assert_eq!(wall_factor(f_i, DVec2::new(0.0, -1.0), DVec2::ZERO), f_i);
+        // a particle without a limiter (f = 1: water, a soil with `Off`) keeps the full Π
+        for v in [DVec2::new(0.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(3.0, 0.0)] {
+            assert_eq!(wall_factor(1.0, v, up), 1.0);
+        }
     }
 }

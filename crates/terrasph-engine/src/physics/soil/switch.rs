@@ -12,27 +12,23 @@ use terrasph_core::constitutive::jaumann::vorticity_magnitude;
 use terrasph_core::{Vector, ViscositySwitch};
 
 /// The factor f_i ∈ \[0, 1\] by which the pair pass scales Π_ij of Eq. 38, in the cache's
-/// sorted order: Π_ij is multiplied by (f_i + f_j)/2 between two particles. Against a wall
-/// particle with a known normal n, a particle of a limited material is damped by the full Π
-/// of its approach normal to the wall, v_ij·n (n·x_ij) in place of v_ij·x_ij (none along
-/// it: the wall's friction is its Coulomb cap); against one without, by f_i Π.
-/// Written by [`soil_switch`] every step; 1 for particles that are not soil
-/// or whose material has no switch. Empty (the pair pass leaves Π alone) while no material
+/// sorted order: Π_ij is multiplied by (f_i + f_j)/2 between two particles, and against a
+/// wall particle by the wall factor max(f_i, (v_ij·n)²/|v_ij|²) while the particle approaches
+/// the wall, f_i otherwise or where the wall's normal n is unknown
+/// (`pair_forces::wall_factor`). Written by [`soil_switch`] every step; 1 for particles that
+/// are not soil or whose material has no switch (so the wall factor is 1 for them too). Empty (the pair pass leaves Π alone) while no material
 /// has a switch.
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct ViscositySwitchFactors {
     /// f_i \[-\] per particle of the cache.
     pub f: Vec<f64>,
-    /// Per material of the cache: whether its Π is limited.
-    pub limited: Vec<bool>,
 }
 
 /// System (`Stress/Rates`, after `soil_rates`): for each soil particle whose material has
 /// [`ViscositySwitch::Balsara`], the shear limiter
 /// f_i = (|∇·v| + ε_B c_i/h) / (|∇·v| + |∇×v| + ε_B c_i/h) (`artificial_viscosity::balsara`),
 /// with ∇·v = tr ε̇ and |∇×v| from the spin ω of Eq. 33 (`jaumann::vorticity_magnitude`)
-/// \[1/s\]; 1 elsewhere; and which materials are limited. Reads [`SoilRates`], the cache's
-/// materials and sound speeds, h;
+/// \[1/s\]; 1 elsewhere. Reads [`SoilRates`], the cache's materials and sound speeds, h;
 /// writes [`ViscositySwitchFactors`].
 pub fn soil_switch<V: Vector>(
     cache: Res<ParticleCache<V>>,
@@ -47,12 +43,6 @@ pub fn soil_switch<V: Vector>(
     factors.f.resize(n, 1.0);
     let (mat, c) = (&cache.mat, &cache.c);
     let (e, w) = (&rates.strain_rate, &rates.spin);
-    factors.limited.clear();
-    factors.limited.extend(
-        (0..cache.materials.len()).map(
-            |m| matches!(by_mat.get(m), Some(Some(sp)) if sp.viscosity_switch == ViscositySwitch::Balsara),
-        ),
-    );
     factors.f.par_iter_mut().enumerate().with_min_len(1024).for_each(|(i, f)| {
         *f = match by_mat.get(mat[i] as usize) {
             Some(Some(sp)) if sp.viscosity_switch == ViscositySwitch::Balsara => {

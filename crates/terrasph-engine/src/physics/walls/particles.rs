@@ -30,9 +30,8 @@ pub struct WallParticleModel<V: Vector> {
 
 /// The unit normal into the fluid of every wall particle, in the cache's sorted order (zero
 /// for a particle that is not a wall particle or whose normal is unknown). Written by
-/// [`extrapolate_wall_state`] every step; the pair pass reads it to damp, by the soil's
-/// artificial viscosity, only the approach normal to a wall (docs/physics.md, Artificial
-/// viscosity).
+/// [`extrapolate_wall_state`] every step; the pair pass reads it for the soil limiter's wall
+/// factor (`pair_forces::wall_factor`; docs/physics.md, Artificial viscosity).
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct WallNormals<V: Vector> {
     /// n_w \[-\] per particle of the cache.
