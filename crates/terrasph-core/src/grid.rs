@@ -272,6 +272,17 @@ impl<V: Vector> CellGrid<V> {
     /// the candidates, range after range, are the same sequence).
     #[inline(always)]
     pub fn for_each_candidate_range(&self, i: usize, mut f: impl FnMut(std::ops::Range<usize>)) {
+        for r in self.candidate_ranges(i).iter() {
+            f(r);
+        }
+    }
+
+    /// The contiguous ranges of sorted indices that [`CellGrid::for_each_candidate`] visits
+    /// for sorted particle `i`, in its order, as a value: a loop over them keeps its state in
+    /// registers, where a closure called per range would not (the neighbour list's scan).
+    #[inline(always)]
+    pub fn candidate_ranges(&self, i: usize) -> CandidateRanges {
+        let mut out = CandidateRanges { ranges: [(0, 0); MAX_RANGES], len: 0 };
         let c = self.cell_of[i] as usize;
         let nx = self.dims[0];
         let ny = self.dims[1];
@@ -287,18 +298,24 @@ impl<V: Vector> CellGrid<V> {
                 let Some(y) = self.shift(cy, dy, 1) else { continue };
                 let row = (z * ny + y) * nx;
                 if self.periodic[0].is_some() {
-                    for dx in -r..=r {
-                        let x = (cx as isize + dx).rem_euclid(nx as isize) as usize;
-                        let cell = row + x;
-                        f(self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize);
+                    // cells cx − R … cx + R mod nx, in that order: one range, or two where the
+                    // block wraps (nx ≥ 2R + 1, so no cell twice)
+                    let first = (cx as isize - r).rem_euclid(nx as isize) as usize;
+                    let last = (cx + REACH) % nx;
+                    if first <= last {
+                        out.push(self.cell_start[row + first], self.cell_start[row + last + 1]);
+                    } else {
+                        out.push(self.cell_start[row + first], self.cell_start[row + nx]);
+                        out.push(self.cell_start[row], self.cell_start[row + last + 1]);
                     }
                 } else {
                     let lo = row + cx.saturating_sub(REACH);
                     let hi = row + (cx + REACH).min(nx - 1);
-                    f(self.cell_start[lo] as usize..self.cell_start[hi + 1] as usize);
+                    out.push(self.cell_start[lo], self.cell_start[hi + 1]);
                 }
             }
         }
+        out
     }
 
     #[inline(always)]
@@ -312,6 +329,31 @@ impl<V: Vector> CellGrid<V> {
         } else {
             Some(v as usize)
         }
+    }
+}
+
+/// The most ranges one particle's cell scan visits: two per row (a row of a periodic x axis
+/// that wraps) of a 3D block's (2·[`REACH`] + 1)² rows.
+const MAX_RANGES: usize = 2 * (2 * REACH + 1) * (2 * REACH + 1);
+
+/// The candidate ranges of one particle ([`CellGrid::candidate_ranges`]), in scan order.
+#[derive(Clone, Copy, Debug)]
+pub struct CandidateRanges {
+    ranges: [(u32, u32); MAX_RANGES],
+    len: usize,
+}
+
+impl CandidateRanges {
+    #[inline(always)]
+    fn push(&mut self, lo: u32, hi: u32) {
+        self.ranges[self.len] = (lo, hi);
+        self.len += 1;
+    }
+
+    /// The ranges, in scan order.
+    #[inline(always)]
+    pub fn iter(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        self.ranges[..self.len].iter().map(|&(lo, hi)| lo as usize..hi as usize)
     }
 }
 

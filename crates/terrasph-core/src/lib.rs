@@ -21,7 +21,7 @@ pub mod vector;
 
 pub use artificial_viscosity::{ArtificialViscosity, ViscositySwitch};
 pub use eos::{SoundSpeedLimit, SoundSpeedRule, Tait};
-pub use grid::{CellGrid, GridError, GridSpec, PeriodicAxis};
+pub use grid::{CandidateRanges, CellGrid, GridError, GridSpec, PeriodicAxis};
 pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
 pub use motion::PrescribedMotion;
 pub use neighbour_list::NeighbourList;

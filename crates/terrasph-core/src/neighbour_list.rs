@@ -23,6 +23,10 @@ const CHUNK: usize = 512;
 /// round-off (extra entries cost a test; the loops apply their own cut-off).
 const MARGIN: f64 = 1e-9;
 
+/// Candidates held on the stack by the branch-free scan before they are appended (a power of
+/// two; a particle of a 2D lattice has about 40, of a 3D one about 170).
+const SCRATCH: usize = 256;
+
 /// The neighbour list (compressed rows: `start[i]..start[i + 1]` index `index`).
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
@@ -39,23 +43,21 @@ impl NeighbourList {
         let n = pos.len();
         let c = cut * (1.0 + MARGIN);
         let c2 = c * c;
+        let periodic = grid.is_periodic();
         let rows: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|k| {
                 let (lo, hi) = (k * CHUNK, ((k + 1) * CHUNK).min(n));
                 let mut count = Vec::with_capacity(hi - lo);
                 let mut index = Vec::with_capacity(32 * (hi - lo));
-                for (i, &xi) in pos.iter().enumerate().take(hi).skip(lo) {
+                let mut buf = [0u32; SCRATCH];
+                for i in lo..hi {
                     let before = index.len();
-                    // range by range over the slice (no bounds check per candidate)
-                    grid.for_each_candidate_range(i, |r| {
-                        let start = r.start;
-                        for (k, &xj) in pos[r].iter().enumerate() {
-                            if grid.min_image(xi - xj).length_squared() < c2 {
-                                index.push((start + k) as u32);
-                            }
-                        }
-                    });
+                    if periodic {
+                        scan::<V, true>(grid, pos, i, c2, &mut buf, &mut index);
+                    } else {
+                        scan::<V, false>(grid, pos, i, c2, &mut buf, &mut index);
+                    }
                     count.push((index.len() - before) as u32);
                 }
                 (count, index)
@@ -97,6 +99,49 @@ impl NeighbourList {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+}
+
+/// Append to `index` the candidates j of sorted particle `i` with |x_i − x_j|² < `c2`
+/// (minimum image when `PERIODIC`), range by range in candidate order. Branch-free: every
+/// candidate is written and the end advances by the test's outcome, because about half the
+/// candidates fail the test in no predictable pattern (a branch per candidate was 20 % of the
+/// build's samples in `perf record`, session 18). `buf` is the caller's scratch, reused from
+/// particle to particle.
+#[inline(always)]
+fn scan<V: Vector, const PERIODIC: bool>(
+    grid: &CellGrid<V>,
+    pos: &[V],
+    i: usize,
+    c2: f64,
+    buf: &mut [u32; SCRATCH],
+    index: &mut Vec<u32>,
+) {
+    let xi = pos[i];
+    let mut w = 0;
+    for r in grid.candidate_ranges(i).iter() {
+        if w + r.len() > SCRATCH {
+            index.extend_from_slice(&buf[..w]);
+            w = 0;
+        }
+        let start = r.start;
+        if r.len() > SCRATCH {
+            // a cell row denser than any SPH lattice: the plain loop
+            for (k, &xj) in pos[r].iter().enumerate() {
+                let d = if PERIODIC { grid.min_image(xi - xj) } else { xi - xj };
+                if d.length_squared() < c2 {
+                    index.push((start + k) as u32);
+                }
+            }
+            continue;
+        }
+        for (k, &xj) in pos[r].iter().enumerate() {
+            let d = if PERIODIC { grid.min_image(xi - xj) } else { xi - xj };
+            // w < SCRATCH here (w + r.len() ≤ SCRATCH): the mask only drops the bounds check
+            buf[w & (SCRATCH - 1)] = (start + k) as u32;
+            w += usize::from(d.length_squared() < c2);
+        }
+    }
+    index.extend_from_slice(&buf[..w]);
 }
 
 #[cfg(test)]
