@@ -75,6 +75,9 @@ pub struct ParticleCache<V: Vector> {
     pub rates: Vec<Rates<V>>,
     /// Scratch: packed neighbour records, filled by the pair pass.
     pub records: Vec<NeighbourRecord<V>>,
+    /// Scratch: σ/ρ² per particle \[Pa m⁶/kg²\], filled by the pair pass when it reads stress
+    /// (so that each pair does not divide again).
+    pub stress_r2: Vec<SymTensor>,
     /// Sorted indices of boundary particles.
     pub boundary: Vec<u32>,
     /// Entity index → sorted index (for write-back in table order).
@@ -128,6 +131,7 @@ impl<V: Vector> ParticleCache<V> {
             stress: Vec::new(),
             rates: Vec::new(),
             records: Vec::new(),
+            stress_r2: Vec::new(),
             boundary: Vec::new(),
             lut: Vec::new(),
             materials: Vec::new(),

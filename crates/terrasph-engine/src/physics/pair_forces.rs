@@ -152,10 +152,16 @@ pub fn pair_forces_pass<V: Vector>(
     with_kernel!(kernel, h, V::DIM, |k| pair_pass(cache, terms, k, gravity))
 }
 
-/// σ·∇W for σ = −p δ + s, in `V`'s space: −p ∇W + s·∇W.
+/// σ·∇W for σ = −p δ + s, in `V`'s space: −p ∇W + s·∇W. In 2D only the in-plane entries
+/// are read (the z column meets ∇W_z = 0).
 #[inline(always)]
 fn stress_dot<V: Vector>(s: &SymTensor, g: V) -> V {
-    V::from3(s.mul_vec3(g.to3()))
+    if V::DIM == 2 {
+        let (gx, gy) = (g.get(0), g.get(1));
+        V::from3(glam::DVec3::new(s.xx * gx + s.xy * gy, s.xy * gx + s.yy * gy, 0.0))
+    } else {
+        V::from3(s.mul_vec3(g.to3()))
+    }
 }
 
 /// The limiter's factor of Π between a soil particle of factor `f_i` and a wall particle of
@@ -194,6 +200,7 @@ pub fn pair_pass<V: Vector, K: Kernel>(
         neighbours,
         mat,
         records,
+        stress_r2,
         ..
     } = cache;
     let neighbours = &*neighbours;
@@ -217,9 +224,16 @@ pub fn pair_pass<V: Vector, K: Kernel>(
             mat: mat[i] as u32,
         }
     });
-    let (pos, vel_visc, stress, materials, grid, recs) =
-        (&*pos, &*vel_visc, &*stress, &*materials, &*grid, &*records);
     let has_stress = *has_stress;
+    if has_stress {
+        // σ_j/ρ_j² once per particle, not once per pair (the same product, so the same bits)
+        stress_r2.resize(pos.len(), SymTensor::ZERO);
+        stress_r2.par_iter_mut().with_min_len(4 * MIN_CHUNK).enumerate().for_each(|(i, s)| {
+            *s = stress[i] * (1.0 / (rho[i] * rho[i]));
+        });
+    }
+    let (pos, vel_visc, materials, grid, recs, s_r2) =
+        (&*pos, &*vel_visc, &*materials, &*grid, &*records, &*stress_r2);
     let h = kernel.h();
     let s2 = kernel.support() * kernel.support();
     let eps_h2 = EPS * h * h;
@@ -233,7 +247,7 @@ pub fn pair_pass<V: Vector, K: Kernel>(
             return;
         }
         let xi = pos[i];
-        let si_r2 = stress[i] * (1.0 / (ri.rho * ri.rho));
+        let si_r2 = if has_stress { s_r2[i] } else { SymTensor::ZERO };
         let mut acc = V::ZERO;
         let mut drho = 0.0;
         let mut max_phi: f64 = 0.0;
@@ -277,8 +291,7 @@ pub fn pair_pass<V: Vector, K: Kernel>(
             }
             acc -= grad * (m * scalar);
             if has_stress {
-                let sj_r2 = stress[j] * (1.0 / (rj.rho * rj.rho));
-                acc += stress_dot(&(si_r2 + sj_r2), grad) * m;
+                acc += stress_dot(&(si_r2 + s_r2[j]), grad) * m;
                 if art_on {
                     let f = kernel.w(r2.sqrt()) * inv_wdx;
                     let f2 = f * f;
