@@ -101,6 +101,8 @@ pub struct PlainSim {
     pub dt_first: Option<f64>,
     cache: ParticleCache<DVec2>,
     order: Vec<u32>,
+    /// Whether the last `sort_cells` sorted (else the skin kept the order).
+    sorted: bool,
     boundary_mat: Vec<bool>,
     config: SimConfig<DVec2>,
     registry: MaterialRegistry,
@@ -167,6 +169,7 @@ impl PlainSim {
             dt_first: None,
             cache,
             order: Vec::new(),
+            sorted: true,
             boundary_mat,
             config,
             registry,
@@ -225,10 +228,18 @@ impl PlainSim {
         r
     }
 
-    /// `build_cache`, first part: the (cell, id) order. Positions are kept wrapped by the
-    /// leap-frog (and at the start).
+    /// `build_cache`, first part: the (cell, id) order, or the last one while the Verlet
+    /// skin allows it (as the engine's `sort_or_reuse`); `sorted` says whether it sorted. Positions are
+    /// kept wrapped by the leap-frog (and at the start).
     fn sort_cells(&mut self) {
-        self.cache.grid.sort(&self.x, &self.id, &mut self.order);
+        let c = &mut self.cache;
+        c.skin.uses += 1;
+        self.sorted = !c.skin.can_reuse(&c.grid, &self.order, &self.x, &self.id);
+        if self.sorted {
+            let by = c.skin.sort_positions(&self.x, &self.id);
+            c.grid.sort(&by, &self.id, &mut self.order);
+            c.skin.record(&self.order, &by, &self.id);
+        }
     }
 
     /// `build_cache`, the rest: gather the state in sorted order (in parallel, one
@@ -282,7 +293,9 @@ impl PlainSim {
             }
         }
         // the neighbour list of the sort, as `build_cache` makes it
-        c.build_neighbour_list();
+        if self.sorted {
+            c.build_neighbour_list();
+        }
     }
 
     fn passes_state(&mut self) {

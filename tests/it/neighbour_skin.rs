@@ -128,3 +128,22 @@ fn a_skin_changes_only_the_summation_order() {
         );
     }
 }
+
+/// A periodic column narrower than 2.5 enlarged supports (`upward_seepage.ron`, 5 cm wide, at
+/// the coarse dx = 7.14 mm of `seepage.rs`: h = 9.3 mm, room for s ≤ 0.077) runs with the skin
+/// it can hold instead of refusing to build with the grid's "period too short".
+#[test]
+fn a_narrow_periodic_scene_gets_the_skin_it_can_hold() {
+    let mut sim = common::build(
+        "upward_seepage.ron",
+        &["resolution.dx=0.00714", "numerics.neighbour_skin=0.1", "time.max_steps=5"],
+    );
+    let config = sim.world.resource::<SimConfig<DVec2>>();
+    let (s, h) = (config.neighbour_skin, config.h);
+    let width = config.periodic[0].expect("a periodic x axis").length();
+    assert!(s > 0.07 && s < 0.1, "skin {s}");
+    // the largest that fits: 5 cells of (1 + s)·h across the period
+    assert!(width >= 5.0 * (1.0 + s) * h, "skin {s} does not fit {width} m");
+    sim.run(|_| true).unwrap();
+    assert_eq!(sim.clock().step, 5);
+}

@@ -33,7 +33,7 @@ pub struct Scene<V: Vector> {
     /// Courant factor \[-\].
     pub cfl: f64,
     /// Verlet skin of the neighbour grid, a fraction of the support 2h \[-\]; 0 = rebuild
-    /// every step (see [`crate::cache`]).
+    /// every step (see [`crate::cache`]). Default: the file's, 0.
     pub neighbour_skin: f64,
     /// Largest step \[s\].
     pub dt_max: Option<f64>,
@@ -108,7 +108,7 @@ impl<V: Vector> Scene<V> {
             integrator: crate::ground::config::Integrator::LeapFrog,
             gravity: g,
             cfl: 0.25,
-            neighbour_skin: 0.0,
+            neighbour_skin: terrasph_scenario::DEFAULT_NEIGHBOUR_SKIN,
             dt_max: None,
             dt_fixed: None,
             end_time: 1.0,

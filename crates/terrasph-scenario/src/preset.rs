@@ -50,7 +50,7 @@ impl Preset {
             density_diffusion,
             integrator,
             preset: Some(self),
-            neighbour_skin: 0.0,
+            neighbour_skin: crate::schema::DEFAULT_NEIGHBOUR_SKIN,
         }
     }
 

@@ -261,7 +261,7 @@ fn default_cfl() -> f64 {
 }
 
 /// Choice of numerical schemes.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Numerics {
     /// Smoothing kernel. Default: [`KernelKind::CubicSpline`].
@@ -287,9 +287,34 @@ pub struct Numerics {
     /// \[0, 1\]: the cell grid is built for a support of (1 + s)·2h and reused until a
     /// particle has moved more than s·h since the last build (then rebuilt). 0 rebuilds every
     /// step. The neighbour loops still cut at 2h, so results differ only by summation order.
-    /// A preset leaves it as it is. Default: 0.
-    #[serde(default)]
+    /// A preset leaves it as it is. A periodic axis too short for the enlarged cells
+    /// gets the largest skin it holds. Default: [`DEFAULT_NEIGHBOUR_SKIN`] (0).
+    #[serde(default = "default_neighbour_skin")]
     pub neighbour_skin: f64,
+}
+
+/// The default Verlet skin: 0, a rebuild every step. 0.1 is the fastest of 0, 0.1, 0.2 and 0.3
+/// on the dam break (benches/README.md, session 18) and moves the dam-break study's observables
+/// by at most 2·10⁻¹² relative (validation/study/skin/study.md), but as a default it moved the
+/// coarse saturated jet's crater depth in `cargo test` from 0.1059 to 0.0906 m by summation
+/// order alone, so it stays a choice.
+pub const DEFAULT_NEIGHBOUR_SKIN: f64 = 0.0;
+
+fn default_neighbour_skin() -> f64 {
+    DEFAULT_NEIGHBOUR_SKIN
+}
+
+impl Default for Numerics {
+    fn default() -> Self {
+        Numerics {
+            kernel: KernelKind::default(),
+            density: DensityMode::default(),
+            density_diffusion: 0.0,
+            integrator: Integrator::default(),
+            preset: None,
+            neighbour_skin: DEFAULT_NEIGHBOUR_SKIN,
+        }
+    }
 }
 
 /// Time integration scheme.

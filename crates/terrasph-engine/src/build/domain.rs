@@ -61,3 +61,55 @@ impl<V: Vector> Scene<V> {
         Ok((domain_min, domain_max))
     }
 }
+
+/// The Verlet skin the grid can hold: `s` \[-\], or less where a periodic axis is shorter
+/// than the 2·REACH + 1 cells of side (1 + s)·h that the cell scan needs
+/// (`terrasph_core::GridError::PeriodTooShort`): then the largest skin that fits, or 0.
+/// The skin only changes the cost (the loops cut at 2h), so a narrow periodic box, such as the
+/// 5 cm column of `upward_seepage.ron`, runs with a smaller skin instead of failing; the
+/// reduction is logged. An axis too short even for s = 0 is left to the grid's error.
+pub(crate) fn fitting_skin(s: f64, h: f64, periodic: &[Option<terrasph_core::PeriodicAxis>; 3]) -> f64 {
+    use terrasph_core::grid::REACH;
+    let fit = periodic
+        .iter()
+        .flatten()
+        .map(|p| p.length() * REACH as f64 / ((2 * REACH + 1) as f64 * 2.0 * h) * (1.0 - 1e-9) - 1.0)
+        .fold(s, f64::min)
+        .max(0.0);
+    if fit < s {
+        tracing::info!("neighbour_skin {s} reduced to {fit:.3}: a periodic axis holds no more");
+    }
+    fit
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fitting_skin;
+    use terrasph_core::PeriodicAxis;
+
+    #[test]
+    fn a_narrow_periodic_axis_reduces_the_skin_to_what_the_grid_holds() {
+        let h = 0.0013;
+        // no periodic axis, or a wide one: the skin as asked
+        assert_eq!(fitting_skin(0.1, h, &[None; 3]), 0.1);
+        let wide = Some(PeriodicAxis { min: 0.0, max: 1.0 });
+        assert_eq!(fitting_skin(0.1, h, &[wide, None, None]), 0.1);
+        // 5 cm at h = 1.3 cm: 5 cells of (1 + s)·h need s ≤ 0.05/(5 h) − 1 = −0.23 → 0
+        let narrow = Some(PeriodicAxis { min: 0.0, max: 0.05 });
+        assert_eq!(fitting_skin(0.1, 0.013, &[narrow, None, None]), 0.0);
+        // 5 cm at h = 9.1 mm: s ≤ 0.05/(5 h) − 1 = 0.0989; the grid holds it, not 10⁻⁶ more
+        let s = fitting_skin(0.1, 0.0091, &[narrow, None, None]);
+        let max = 0.05 / (5.0 * 0.0091) - 1.0;
+        assert!(s <= max && s > max - 1e-8, "{s} against {max}");
+        let grid = |s: f64| {
+            terrasph_core::CellGrid::new(&terrasph_core::GridSpec::<glam::DVec2> {
+                min: glam::DVec2::ZERO,
+                max: glam::DVec2::new(0.05, 1.0),
+                periodic: [narrow, None, None],
+                support: (1.0 + s) * 2.0 * 0.0091,
+            })
+        };
+        assert!(grid(s).is_ok());
+        assert!(grid(s + 1e-6).is_err());
+    }
+}

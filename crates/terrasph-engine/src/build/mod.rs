@@ -127,7 +127,7 @@ impl<V: Vector> Scene<V> {
             integrator: scene.integrator,
             gravity: scene.gravity,
             cfl: scene.cfl,
-            neighbour_skin: scene.neighbour_skin,
+            neighbour_skin: domain::fitting_skin(scene.neighbour_skin, h, &scene.periodic),
             dt_max: scene.dt_max,
             dt_fixed: scene.dt_fixed,
             domain_min,
