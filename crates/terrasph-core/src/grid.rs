@@ -277,6 +277,12 @@ impl<V: Vector> CellGrid<V> {
         }
     }
 
+    /// The cell of sorted particle `i` (as of the last sort).
+    #[inline(always)]
+    pub fn cell_of(&self, i: usize) -> usize {
+        self.cell_of[i] as usize
+    }
+
     /// The contiguous ranges of sorted indices that [`CellGrid::for_each_candidate`] visits
     /// for sorted particle `i`, in its order, as a value: a loop over them keeps its state in
     /// registers, where a closure called per range would not (the neighbour list's scan).

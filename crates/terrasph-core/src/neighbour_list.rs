@@ -13,7 +13,7 @@
 //! is kept: two particles within 2h now were within (1 + s)·2h then, as neither has moved
 //! more than s·h (Verlet 1967).
 
-use crate::{CellGrid, Vector};
+use crate::{CandidateRanges, CellGrid, Vector};
 use rayon::prelude::*;
 
 /// Particles per task of the parallel build.
@@ -51,12 +51,20 @@ impl NeighbourList {
                 let mut count = Vec::with_capacity(hi - lo);
                 let mut index = Vec::with_capacity(32 * (hi - lo));
                 let mut buf = [0u32; SCRATCH];
+                // the particles of one cell share its candidate ranges (sorted by cell, they
+                // follow each other): computed once per cell
+                let mut last: Option<(usize, CandidateRanges)> = None;
                 for i in lo..hi {
+                    let cell = grid.cell_of(i);
+                    let ranges = match &mut last {
+                        Some((c, r)) if *c == cell => &*r,
+                        slot => &slot.insert((cell, grid.candidate_ranges(i))).1,
+                    };
                     let before = index.len();
                     if periodic {
-                        scan::<V, true>(grid, pos, i, c2, &mut buf, &mut index);
+                        scan::<V, true>(ranges, grid, pos, i, c2, &mut buf, &mut index);
                     } else {
-                        scan::<V, false>(grid, pos, i, c2, &mut buf, &mut index);
+                        scan::<V, false>(ranges, grid, pos, i, c2, &mut buf, &mut index);
                     }
                     count.push((index.len() - before) as u32);
                 }
@@ -101,7 +109,7 @@ impl NeighbourList {
     }
 }
 
-/// Append to `index` the candidates j of sorted particle `i` with |x_i − x_j|² < `c2`
+/// Append to `index` the candidates j of sorted particle `i` (in `ranges`, its cell's) with |x_i − x_j|² < `c2`
 /// (minimum image when `PERIODIC`), range by range in candidate order. Branch-free: every
 /// candidate is written and the end advances by the test's outcome, because about half the
 /// candidates fail the test in no predictable pattern (a branch per candidate was 20 % of the
@@ -109,6 +117,7 @@ impl NeighbourList {
 /// particle to particle.
 #[inline(always)]
 fn scan<V: Vector, const PERIODIC: bool>(
+    ranges: &CandidateRanges,
     grid: &CellGrid<V>,
     pos: &[V],
     i: usize,
@@ -118,7 +127,7 @@ fn scan<V: Vector, const PERIODIC: bool>(
 ) {
     let xi = pos[i];
     let mut w = 0;
-    for r in grid.candidate_ranges(i).iter() {
+    for r in ranges.iter() {
         if w + r.len() > SCRATCH {
             index.extend_from_slice(&buf[..w]);
             w = 0;
