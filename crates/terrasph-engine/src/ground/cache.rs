@@ -78,6 +78,9 @@ pub struct ParticleCache<V: Vector> {
     /// Scratch: σ/ρ² per particle \[Pa m⁶/kg²\], filled by the pair pass when it reads stress
     /// (so that each pair does not divide again).
     pub stress_r2: Vec<SymTensor>,
+    /// Scratch: the volume m/ρ per particle \[m³ (2D: m²)\], filled by
+    /// [`ParticleCache::fill_volumes`] for the velocity gradient.
+    pub volume: Vec<f64>,
     /// Sorted indices of boundary particles.
     pub boundary: Vec<u32>,
     /// Entity index → sorted index (for write-back in table order).
@@ -132,6 +135,7 @@ impl<V: Vector> ParticleCache<V> {
             rates: Vec::new(),
             records: Vec::new(),
             stress_r2: Vec::new(),
+            volume: Vec::new(),
             boundary: Vec::new(),
             lut: Vec::new(),
             materials: Vec::new(),
@@ -154,6 +158,15 @@ impl<V: Vector> ParticleCache<V> {
         let skin = &self.skin.positions;
         let by = if self.skin.max_move > 0.0 && skin.len() == self.pos.len() { skin } else { &self.pos };
         self.neighbours.build(&self.grid, by, self.list_cut);
+    }
+
+    /// Fill [`ParticleCache::volume`] with m/ρ of every particle from the cache's masses and
+    /// densities, once per pass that reads it (`crate::gradients::velocity_gradient`), so a
+    /// pair does not divide.
+    pub fn fill_volumes(&mut self) {
+        let (mass, rho) = (&self.mass, &self.rho);
+        self.volume.resize(mass.len(), 0.0);
+        self.volume.par_iter_mut().with_min_len(4096).enumerate().for_each(|(j, v)| *v = mass[j] / rho[j]);
     }
 
     /// Number of particles.

@@ -10,6 +10,7 @@ use terrasph_core::{Kernel, Vector};
 /// the result holds ∂v/∂x^β (glam is column-major: `grad.col(β)[α]` = ∂v^α/∂x^β), the
 /// convention of `terrasph_core::constitutive::jaumann`. Sums over neighbours of the same
 /// interaction group and over boundary particles (a boundary particle i sums over all).
+/// Reads m_j/ρ_j from [`ParticleCache::volume`]: call [`ParticleCache::fill_volumes`] first.
 #[inline]
 pub fn velocity_gradient<V: Vector, K: Kernel>(cache: &ParticleCache<V>, i: usize, kernel: &K) -> DMat3 {
     let s2 = kernel.support() * kernel.support();
@@ -30,7 +31,7 @@ pub fn velocity_gradient<V: Vector, K: Kernel>(cache: &ParticleCache<V>, i: usiz
             return;
         }
         let g = d * kernel.grad_factor(r2.sqrt());
-        let vji = (cache.vel_visc[j] - vi) * (cache.mass[j] / cache.rho[j]);
+        let vji = (cache.vel_visc[j] - vi) * cache.volume[j];
         for (b, col) in m.iter_mut().enumerate().take(V::DIM) {
             let gb = g.get(b);
             for (a, e) in col.iter_mut().enumerate().take(V::DIM) {

@@ -14,13 +14,14 @@ use terrasph_core::{Kernel, SymTensor, Vector};
 /// System (`Stress/Rates`): for every soil particle, from the velocity gradient
 /// ∇v = Σ_j (m_j/ρ_j) v_ji ⊗ ∇_i W_ij, the strain rate ε̇ = sym ∇v (Eq. 32) and the spin
 /// ω = skew ∇v (Eq. 33) \[1/s\]; wall particles contribute their no-slip mirror velocity.
-/// Reads the cache; writes [`SoilRates`].
+/// Reads the cache; writes [`SoilRates`] (and the cache's volume scratch).
 pub fn soil_rates<V: Vector>(
-    cache: Res<ParticleCache<V>>,
+    mut cache: ResMut<ParticleCache<V>>,
     soil: Res<SoilMaterials>,
     config: Res<SimConfig<V>>,
     mut rates: ResMut<SoilRates>,
 ) {
+    cache.fill_volumes();
     with_kernel!(config.kernel, config.h, V::DIM, |k| pass(&cache, &soil, &mut rates, k))
 }
 

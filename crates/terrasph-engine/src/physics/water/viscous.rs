@@ -25,6 +25,7 @@ pub fn newtonian_stress<V: Vector>(
 fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, water: &WaterMaterials, kernel: K) {
     let Some(reference) = water.reference() else { return };
     cache.has_stress = true;
+    cache.fill_volumes();
     let stress: Vec<Option<SymTensor>> = {
         let c = &*cache;
         (0..c.len())
