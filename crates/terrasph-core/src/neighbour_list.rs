@@ -27,9 +27,19 @@ const MARGIN: f64 = 1e-9;
 /// two; a particle of a 2D lattice has about 40, of a 3D one about 170).
 const SCRATCH: usize = 256;
 
-/// The neighbour list (compressed rows: `start[i]..start[i + 1]` index `index`).
+/// The neighbour list, in blocks of 512 particles, each block built by one task and kept
+/// where it was built: no serial concatenation after the parallel build (at 100k particles
+/// that copy held the 2-thread speed-up of the step at 1.7), no new allocation once the blocks
+/// have grown, and no second copy of the list at the peak.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
+    blocks: Vec<Block>,
+    len: usize,
+}
+
+/// One block's rows (compressed: `start[l]..start[l + 1]` index `index` for its l-th particle).
+#[derive(Clone, Debug, Default)]
+struct Block {
     start: Vec<u32>,
     index: Vec<u32>,
 }
@@ -44,63 +54,55 @@ impl NeighbourList {
         let c = cut * (1.0 + MARGIN);
         let c2 = c * c;
         let periodic = grid.is_periodic();
-        let rows: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|k| {
-                let (lo, hi) = (k * CHUNK, ((k + 1) * CHUNK).min(n));
-                let mut count = Vec::with_capacity(hi - lo);
-                let mut index = Vec::with_capacity(32 * (hi - lo));
-                let mut buf = [0u32; SCRATCH];
-                // the particles of one cell share its candidate ranges (sorted by cell, they
-                // follow each other): computed once per cell
-                let mut last: Option<(usize, CandidateRanges)> = None;
-                for i in lo..hi {
-                    let cell = grid.cell_of(i);
-                    let ranges = match &mut last {
-                        Some((c, r)) if *c == cell => &*r,
-                        slot => &slot.insert((cell, grid.candidate_ranges(i))).1,
-                    };
-                    let before = index.len();
-                    if periodic {
-                        scan::<V, true>(ranges, grid, pos, i, c2, &mut buf, &mut index);
-                    } else {
-                        scan::<V, false>(ranges, grid, pos, i, c2, &mut buf, &mut index);
-                    }
-                    count.push((index.len() - before) as u32);
+        self.len = n;
+        self.blocks.resize_with(n.div_ceil(CHUNK), Block::default);
+        self.blocks.par_iter_mut().enumerate().for_each(|(k, block)| {
+            let (lo, hi) = (k * CHUNK, ((k + 1) * CHUNK).min(n));
+            let Block { start, index } = block;
+            start.clear();
+            index.clear();
+            start.push(0);
+            let mut buf = [0u32; SCRATCH];
+            // the particles of one cell share its candidate ranges (sorted by cell, they
+            // follow each other): computed once per cell
+            let mut last: Option<(usize, CandidateRanges)> = None;
+            for i in lo..hi {
+                let cell = grid.cell_of(i);
+                let ranges = match &mut last {
+                    Some((c, r)) if *c == cell => &*r,
+                    slot => &slot.insert((cell, grid.candidate_ranges(i))).1,
+                };
+                if periodic {
+                    scan::<V, true>(ranges, grid, pos, i, c2, &mut buf, index);
+                } else {
+                    scan::<V, false>(ranges, grid, pos, i, c2, &mut buf, index);
                 }
-                (count, index)
-            })
-            .collect();
-        self.start.clear();
-        self.start.reserve(n + 1);
-        self.start.push(0);
-        let mut total = 0u32;
-        for (count, _) in &rows {
-            for &m in count {
-                total += m;
-                self.start.push(total);
+                start.push(index.len() as u32);
             }
-        }
-        self.index.clear();
-        self.index.reserve(total as usize);
-        for (_, index) in &rows {
-            self.index.extend_from_slice(index);
-        }
+        });
+    }
+
+    /// The listed neighbours of sorted particle `i` (i itself included), in the grid's
+    /// candidate order.
+    #[inline(always)]
+    fn row(&self, i: usize) -> &[u32] {
+        let block = &self.blocks[i / CHUNK];
+        let l = i % CHUNK;
+        &block.index[block.start[l] as usize..block.start[l + 1] as usize]
     }
 
     /// Call `f(j)` for every listed neighbour j of sorted particle `i` (i itself included),
     /// in the grid's candidate order.
     #[inline(always)]
     pub fn for_each(&self, i: usize, mut f: impl FnMut(usize)) {
-        let (lo, hi) = (self.start[i] as usize, self.start[i + 1] as usize);
-        for &j in &self.index[lo..hi] {
+        for &j in self.row(i) {
             f(j as usize);
         }
     }
 
     /// Number of particles listed (0 before the first build).
     pub fn len(&self) -> usize {
-        self.start.len().saturating_sub(1)
+        self.len
     }
 
     /// Whether nothing is listed.
