@@ -15,8 +15,9 @@
 //! Reads the cache's positions, velocities, masses, densities, pressures, sound speeds and
 //! stresses, and the plugins' state of the optional terms with static types
 //! ([`PluginTerms`]: the water plugin's [`WaterPairTerms`], the soil plugin's
-//! [`ArtificialStress`]); writes the cache's `rates`. Each particle sums its own neighbours in the grid's fixed
-//! order, so the result is bit-identical for any number of threads.
+//! [`ArtificialStress`]); writes the cache's `rates` (and its scratch `records`, `stress_r2`).
+//! Each particle sums its own neighbours in the grid's fixed order, so the result is
+//! bit-identical for any number of threads.
 
 use crate::ground::cache::{NeighbourRecord, ParticleCache, Rates};
 use crate::ground::config::SimConfig;
@@ -52,7 +53,7 @@ pub struct PluginTerms<'a, V: Vector> {
 
 /// System: run the pair pass with the scene's kernel (and density diffusion when
 /// `SimConfig::density_diffusion` > 0). Reads the [`ParticleCache`], the config and the
-/// plugins' [`PluginTerms`]; writes the cache's `rates` and `records`.
+/// plugins' [`PluginTerms`]; writes the cache's `rates`, `records` and (with stress) `stress_r2`.
 pub fn pair_forces<V: Vector>(
     mut cache: ResMut<ParticleCache<V>>,
     config: Res<SimConfig<V>>,
