@@ -10,7 +10,7 @@
 //! - **Triad**: a\[i\] = b\[i\] + s·c\[i\] over three arrays of 2²³ f64 (64 MiB each), counted as
 //!   STREAM counts it, 24 bytes per element (the write-allocate read of a\[i\] is not counted).
 //! - **Flops**: sixteen independent chains x = x·a + b, two flops per step, as the compiler emits
-//!   them for the default target (SSE2: two f64 per instruction, no FMA).
+//!   them for the default target (SSE2, no FMA).
 //! - **Divider**: sixteen independent chains x = 1/(x + 1), and x = √(x + 1): the time per
 //!   division (square root) when nothing waits on it, the throughput of the unit.
 //!

@@ -229,8 +229,8 @@ impl PlainSim {
     }
 
     /// `build_cache`, first part: the (cell, id) order, or the last one while the Verlet
-    /// skin allows it (as the engine's `sort_or_reuse`); `sorted` says whether it sorted. Positions are
-    /// kept wrapped by the leap-frog (and at the start).
+    /// skin allows it (as the engine's `sort_or_reuse`); `sorted` says whether it sorted.
+    /// Positions are kept wrapped by the leap-frog (and at the start).
     fn sort_cells(&mut self) {
         let c = &mut self.cache;
         c.skin.uses += 1;

@@ -107,6 +107,17 @@ impl std::fmt::Display for GridError {
 
 impl std::error::Error for GridError {}
 
+/// The largest support radius \[m\] a grid with these periodic axes holds: a periodic axis
+/// needs 2·[`REACH`] + 1 cells of side support/[`REACH`] (else [`GridError::PeriodTooShort`]);
+/// infinite without a periodic axis.
+pub fn max_support(periodic: &[Option<PeriodicAxis>; 3]) -> f64 {
+    periodic
+        .iter()
+        .flatten()
+        .map(|p| p.length() * REACH as f64 / (2 * REACH + 1) as f64)
+        .fold(f64::INFINITY, f64::min)
+}
+
 impl<V: Vector> CellGrid<V> {
     /// Lay out the cells of `spec`.
     pub fn new(spec: &GridSpec<V>) -> Result<Self, GridError> {
@@ -264,16 +275,8 @@ impl<V: Vector> CellGrid<V> {
     /// (including i itself). Order is fixed: by cell row, then along the row.
     #[inline(always)]
     pub fn for_each_candidate(&self, i: usize, mut f: impl FnMut(usize)) {
-        self.for_each_candidate_range(i, |r| r.for_each(&mut f));
-    }
-
-    /// Call `f(lo..hi)` for every contiguous range of sorted indices that
-    /// [`CellGrid::for_each_candidate`] visits for sorted particle `i`, in the same order (so
-    /// the candidates, range after range, are the same sequence).
-    #[inline(always)]
-    pub fn for_each_candidate_range(&self, i: usize, mut f: impl FnMut(std::ops::Range<usize>)) {
         for r in self.candidate_ranges(i).iter() {
-            f(r);
+            r.for_each(&mut f);
         }
     }
 

@@ -3,8 +3,8 @@
 //!
 //! The cell scan tests every particle of the 5^d block of cells around a particle, in 2D
 //! about twice as many as lie within the support (the block's 25 h² against the circle's
-//! 4π h², `crate::grid`); every neighbour loop of a step repeats that scan. The list does it once per grid build and keeps only the particles
-//! within the cut-off, in scan order. A loop that walks the list instead of the cells, with
+//! 4π h², `crate::grid`); every neighbour loop of a step repeats that scan. The list does it
+//! once per grid build and keeps only the particles within the cut-off, in scan order. A loop that walks the list instead of the cells, with
 //! the same test of its own cut-off (no larger than the list's), therefore visits the same
 //! neighbours in the same order: its sums are bit-identical to the cell scan's.
 //!
@@ -23,14 +23,15 @@ const CHUNK: usize = 512;
 /// round-off (extra entries cost a test; the loops apply their own cut-off).
 const MARGIN: f64 = 1e-9;
 
-/// Candidates held on the stack by the branch-free scan before they are appended (a power of
-/// two; a particle of a 2D lattice has about 40, of a 3D one about 170).
-const SCRATCH: usize = 256;
+/// Candidates held in a task's scratch by the branch-free scan before they are appended (a
+/// power of two; at h = 1.3 dx a particle of a 2D lattice has 25 cells × 1.69 ≈ 42 candidates,
+/// of a 3D one 125 × 2.2 ≈ 275). More are appended in several pieces, the same list.
+const SCRATCH: usize = 512;
 
 /// The neighbour list, in blocks of 512 particles, each block built by one task and kept
-/// where it was built: no serial concatenation after the parallel build (at 100k particles
-/// that copy held the 2-thread speed-up of the step at 1.7), no new allocation once the blocks
-/// have grown, and no second copy of the list at the peak.
+/// where it was built: no serial concatenation after the parallel build (with it, the step's
+/// 2-thread speed-up at 100k particles was 1.71, without it 1.79: benches/README.md, session
+/// 18), no new allocation once the blocks have grown, and no second copy of the list.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
     blocks: Vec<Block>,
@@ -111,12 +112,12 @@ impl NeighbourList {
     }
 }
 
-/// Append to `index` the candidates j of sorted particle `i` (in `ranges`, its cell's) with |x_i − x_j|² < `c2`
-/// (minimum image when `PERIODIC`), range by range in candidate order. Branch-free: every
-/// candidate is written and the end advances by the test's outcome, because about half the
-/// candidates fail the test in no predictable pattern (a branch per candidate was 20 % of the
-/// build's samples in `perf record`, session 18). `buf` is the caller's scratch, reused from
-/// particle to particle.
+/// Append to `index` the candidates j of sorted particle `i` (in `ranges`, its cell's) with
+/// |x_i − x_j|² < `c2` (minimum image when `PERIODIC`), range by range in candidate order.
+/// Branch-free: every candidate is written and the end advances by the test's outcome,
+/// because about half the candidates fail the test in no predictable pattern (the branch per
+/// candidate drew about a fifth of the build's `perf record` samples, session 18). `buf` is the
+/// caller's scratch, reused from particle to particle.
 #[inline(always)]
 fn scan<V: Vector, const PERIODIC: bool>(
     ranges: &CandidateRanges,
@@ -204,5 +205,38 @@ mod tests {
                 assert!(got.contains(&i));
             }
         }
+    }
+
+    /// A clump denser than the scan's scratch (a cell row of more than 512 candidates, and
+    /// particles whose candidates overflow it range by range) gets the same list as the cell
+    /// scan: the branch-free scan's two fall-backs.
+    #[test]
+    fn a_clump_denser_than_the_scratch_is_listed_like_the_cell_scan() {
+        let spec = GridSpec { min: DVec2::ZERO, max: DVec2::ONE, periodic: [None; 3], support: 0.1 };
+        let mut grid = CellGrid::new(&spec).unwrap();
+        // 700 particles in one 0.05 m cell, 2000 spread over the box
+        let mut raw: Vec<DVec2> =
+            pseudo_random(700, 3).iter().map(|p| DVec2::new(0.5, 0.5) + *p * 0.05).collect();
+        raw.extend(pseudo_random(2000, 5));
+        let ids: Vec<u64> = (0..raw.len() as u64).collect();
+        let mut order = Vec::new();
+        grid.sort(&raw, &ids, &mut order);
+        let pos: Vec<DVec2> = order.iter().map(|&k| raw[k as usize]).collect();
+        let mut list = NeighbourList::default();
+        list.build(&grid, &pos, 0.1);
+        let mut longest = 0;
+        for i in 0..pos.len() {
+            let mut want = Vec::new();
+            grid.for_each_candidate(i, |j| {
+                if (pos[i] - pos[j]).length() < 0.1 {
+                    want.push(j);
+                }
+            });
+            let mut got = Vec::new();
+            list.for_each(i, |j| got.push(j));
+            assert_eq!(got, want, "particle {i}");
+            longest = longest.max(got.len());
+        }
+        assert!(longest > SCRATCH, "the clump did not overflow the scratch: {longest}");
     }
 }

@@ -294,7 +294,7 @@ pub struct Numerics {
 }
 
 /// The default Verlet skin: 0, a rebuild every step. 0.1 is the fastest of 0, 0.1, 0.2 and 0.3
-/// on the dam break (benches/README.md, session 18) and moves the dam-break study's observables
+/// on the dam break (benches/README.md, sessions 17 and 18) and moves the dam-break study's observables
 /// by at most 2·10⁻¹² relative (validation/study/skin/study.md), but as a default it moved the
 /// coarse saturated jet's crater depth in `cargo test` from 0.1059 to 0.0906 m by summation
 /// order alone, so it stays a choice.

@@ -63,19 +63,16 @@ impl<V: Vector> Scene<V> {
 }
 
 /// The Verlet skin the grid can hold: `s` \[-\], or less where a periodic axis is shorter
-/// than the 2·REACH + 1 cells of side (1 + s)·h that the cell scan needs
-/// (`terrasph_core::GridError::PeriodTooShort`): then the largest skin that fits, or 0.
+/// than the cells of the support (1 + s)·2h need (`terrasph_core::grid::max_support`,
+/// `terrasph_core::GridError::PeriodTooShort`): then the largest skin that fits, or 0.
 /// The skin only changes the cost (the loops cut at 2h), so a narrow periodic box, such as the
-/// 5 cm column of `upward_seepage.ron`, runs with a smaller skin instead of failing; the
-/// reduction is logged. An axis too short even for s = 0 is left to the grid's error.
+/// 5 cm column of `upward_seepage.ron` at a coarse dx, runs with a smaller skin instead of
+/// failing; the reduction is logged. An axis too short even for s = 0 is left to the grid's
+/// error.
 pub(crate) fn fitting_skin(s: f64, h: f64, periodic: &[Option<terrasph_core::PeriodicAxis>; 3]) -> f64 {
-    use terrasph_core::grid::REACH;
-    let fit = periodic
-        .iter()
-        .flatten()
-        .map(|p| p.length() * REACH as f64 / ((2 * REACH + 1) as f64 * 2.0 * h) * (1.0 - 1e-9) - 1.0)
-        .fold(s, f64::min)
-        .max(0.0);
+    // 10⁻⁹ below the bound, so that the grid's floor(L / cell) does not fall short by round-off
+    let largest = terrasph_core::grid::max_support(periodic) / (2.0 * h) * (1.0 - 1e-9) - 1.0;
+    let fit = s.min(largest).max(0.0);
     if fit < s {
         tracing::info!("neighbour_skin {s} reduced to {fit:.3}: a periodic axis holds no more");
     }

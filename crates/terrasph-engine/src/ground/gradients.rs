@@ -13,6 +13,7 @@ use terrasph_core::{Kernel, Vector};
 /// Reads m_j/ρ_j from [`ParticleCache::volume`]: call [`ParticleCache::fill_volumes`] first.
 #[inline]
 pub fn velocity_gradient<V: Vector, K: Kernel>(cache: &ParticleCache<V>, i: usize, kernel: &K) -> DMat3 {
+    debug_assert_eq!(cache.volume.len(), cache.pos.len(), "fill_volumes before velocity_gradient");
     let s2 = kernel.support() * kernel.support();
     let mi = cache.materials[cache.mat[i] as usize];
     let xi = cache.pos[i];

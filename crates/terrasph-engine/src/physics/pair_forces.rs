@@ -154,7 +154,8 @@ pub fn pair_forces_pass<V: Vector>(
 }
 
 /// σ·∇W for σ = −p δ + s, in `V`'s space: −p ∇W + s·∇W. In 2D only the in-plane entries
-/// are read (the z column meets ∇W_z = 0).
+/// are read: the 3D product's x and y sums differ only by the terms s_xz·0 and s_yz·0, which
+/// can change nothing but the sign of an exactly zero sum.
 #[inline(always)]
 fn stress_dot<V: Vector>(s: &SymTensor, g: V) -> V {
     if V::DIM == 2 {
