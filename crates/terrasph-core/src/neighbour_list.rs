@@ -171,6 +171,33 @@ mod tests {
         (0..n).map(|_| DVec2::new(next(), next())).collect()
     }
 
+    /// Sort `raw` on `grid`, build the list at cut-off 0.1 and check that every row is the
+    /// cell scan's candidates within 0.1, in its order, itself included; the longest row.
+    fn check_against_the_cell_scan(grid: &mut CellGrid<DVec2>, raw: &[DVec2]) -> usize {
+        let ids: Vec<u64> = (0..raw.len() as u64).collect();
+        let mut order = Vec::new();
+        grid.sort(raw, &ids, &mut order);
+        let pos: Vec<DVec2> = order.iter().map(|&k| raw[k as usize]).collect();
+        let mut list = NeighbourList::default();
+        list.build(grid, &pos, 0.1);
+        assert_eq!(list.len(), pos.len());
+        let mut longest = 0;
+        for i in 0..pos.len() {
+            let mut want = Vec::new();
+            grid.for_each_candidate(i, |j| {
+                if grid.min_image(pos[i] - pos[j]).length() < 0.1 {
+                    want.push(j);
+                }
+            });
+            let mut got = Vec::new();
+            list.for_each(i, |j| got.push(j));
+            assert_eq!(got, want, "particle {i}");
+            assert!(got.contains(&i));
+            longest = longest.max(got.len());
+        }
+        longest
+    }
+
     /// The list holds exactly the candidates within the cut-off, in candidate order, for a
     /// bounded and a periodic grid.
     #[test]
@@ -184,26 +211,7 @@ mod tests {
                 support: 0.1,
             };
             let mut grid = CellGrid::new(&spec).unwrap();
-            let raw = pseudo_random(3000, 7);
-            let ids: Vec<u64> = (0..raw.len() as u64).collect();
-            let mut order = Vec::new();
-            grid.sort(&raw, &ids, &mut order);
-            let pos: Vec<DVec2> = order.iter().map(|&k| raw[k as usize]).collect();
-            let mut list = NeighbourList::default();
-            list.build(&grid, &pos, 0.1);
-            assert_eq!(list.len(), pos.len());
-            for i in 0..pos.len() {
-                let mut want = Vec::new();
-                grid.for_each_candidate(i, |j| {
-                    if grid.min_image(pos[i] - pos[j]).length() < 0.1 {
-                        want.push(j);
-                    }
-                });
-                let mut got = Vec::new();
-                list.for_each(i, |j| got.push(j));
-                assert_eq!(got, want, "particle {i}, periodic {periodic}");
-                assert!(got.contains(&i));
-            }
+            check_against_the_cell_scan(&mut grid, &pseudo_random(3000, 7));
         }
     }
 
@@ -218,25 +226,7 @@ mod tests {
         let mut raw: Vec<DVec2> =
             pseudo_random(700, 3).iter().map(|p| DVec2::new(0.5, 0.5) + *p * 0.05).collect();
         raw.extend(pseudo_random(2000, 5));
-        let ids: Vec<u64> = (0..raw.len() as u64).collect();
-        let mut order = Vec::new();
-        grid.sort(&raw, &ids, &mut order);
-        let pos: Vec<DVec2> = order.iter().map(|&k| raw[k as usize]).collect();
-        let mut list = NeighbourList::default();
-        list.build(&grid, &pos, 0.1);
-        let mut longest = 0;
-        for i in 0..pos.len() {
-            let mut want = Vec::new();
-            grid.for_each_candidate(i, |j| {
-                if (pos[i] - pos[j]).length() < 0.1 {
-                    want.push(j);
-                }
-            });
-            let mut got = Vec::new();
-            list.for_each(i, |j| got.push(j));
-            assert_eq!(got, want, "particle {i}");
-            longest = longest.max(got.len());
-        }
+        let longest = check_against_the_cell_scan(&mut grid, &raw);
         assert!(longest > SCRATCH, "the clump did not overflow the scratch: {longest}");
     }
 }
