@@ -197,10 +197,14 @@ impl<V: Vector> Simulation<V> {
     pub fn probe_history(&self) -> &[Vec<f64>] {
         &self.world.resource::<OutputState>().probe_history
     }
-    /// Take one step.
+    /// Take one step, on one of the current rayon pool's threads (`rayon::scope`; on the
+    /// calling thread when it is one already).
     pub fn step(&mut self) -> Result<(), SimError> {
         let Simulation { world, schedule, .. } = self;
-        step_world::<V>(world, |w| schedule.run(w))?;
+        // From a worker, each system's parallel loop starts there instead of handing its work
+        // to the pool and waiting: on the 5k-particle column collapse (2 threads) the CLI's
+        // step took 12 % less in two alternating pairs of runs (benches/README.md).
+        rayon::scope(|_| step_world::<V>(world, |w| schedule.run(w)))?;
         Ok(())
     }
     /// Whether the end time or the step limit is reached.
