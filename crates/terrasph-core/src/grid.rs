@@ -198,7 +198,7 @@ impl<V: Vector> CellGrid<V> {
                 if let Some(p) = self.periodic[a] {
                     let l = p.length();
                     let v = d.get(a);
-                    d.set(a, v - l * (v / l).round());
+                    d.set(a, v - l * round_ties_away(v / l));
                 }
             }
         }
@@ -366,6 +366,28 @@ impl CandidateRanges {
     }
 }
 
+/// `x.round()` (half-way cases away from zero), bit for bit, signed zeros and NaN included,
+/// without the call into libm that `f64::round` is on x86-64's baseline (no SSE4.1 `roundsd`):
+/// that call in the neighbour loops' `min_image` made the compiler keep the loops' sums on the
+/// stack. Exact: for |x| < 2⁵² the truncation t is exact and x − t is exact; beyond, every f64
+/// is an integer.
+#[inline(always)]
+pub fn round_ties_away(x: f64) -> f64 {
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = (x as i64 as f64).copysign(x);
+        let f = x - t;
+        if f >= 0.5 {
+            t + 1.0
+        } else if f <= -0.5 {
+            t - 1.0
+        } else {
+            t
+        }
+    } else {
+        x
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -385,6 +407,51 @@ mod tests {
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         (0..n).map(|_| DVec2::new(next(), next() * 0.5)).collect()
+    }
+
+    #[test]
+    fn round_ties_away_is_f64_round_bit_for_bit() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            1e-300,
+            -1e-300,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            9e15,
+            -9e15,
+            1e300,
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+        ];
+        // a deterministic spread over many magnitudes (xorshift)
+        let mut z = 0x9E37_79B9_7F4A_7C15_u64;
+        for _ in 0..200_000 {
+            z ^= z << 13;
+            z ^= z >> 7;
+            z ^= z << 17;
+            let x = f64::from_bits(z);
+            if x.is_finite() {
+                xs.push(x);
+                xs.push(x.fract() + (z % 7) as f64 - 3.0);
+            }
+        }
+        for x in xs {
+            assert_eq!(round_ties_away(x).to_bits(), x.round().to_bits(), "{x:e}");
+        }
+        assert!(round_ties_away(f64::NAN).is_nan());
     }
 
     #[test]
