@@ -285,3 +285,35 @@ fn a_submerged_slope_at_phi_minus_5_stands() {
     eprintln!("submerged slope 25 deg: displacement after settling {:.4} % of H", 100.0 * moved / 0.1);
     assert!(moved < 0.002 * 0.1, "the submerged 25 deg slope moved {moved} m after settling");
 }
+
+/// The run statistics of `summary.json` that count from the start of a run (the pore-pressure
+/// limiter's record and the compaction floor's) travel in a checkpoint: a resumed run reports
+/// the interrupted run's counts, not only its own since the resume. The saturated column has
+/// both (seepage soil, the default compaction limit); the records are set by hand so that they
+/// differ from a fresh build's.
+#[test]
+fn a_checkpoint_carries_the_limiter_and_compaction_records() {
+    use terrasph::engine::physics::seepage::PoreCouplingStats;
+    use terrasph::engine::physics::soil::update::CompactionStats;
+    let mut sim = common::build("saturated_column.ron", &["time.end=0.01"]);
+    sim.step().unwrap();
+    let pore = PoreCouplingStats {
+        limited_steps: 4,
+        limited_particle_steps: 9,
+        smallest_factor: 0.5,
+        largest_omega_dt: 0.8,
+    };
+    let compaction = CompactionStats { acted_steps: 2, acted_particle_steps: 3, densest: 1.06 };
+    sim.world.insert_resource(pore);
+    sim.world.insert_resource(compaction);
+    let bytes = sim.checkpoint(7).unwrap().to_bytes();
+    let mut resumed = common::build("saturated_column.ron", &["time.end=0.01"]);
+    assert_ne!(*resumed.world.resource::<PoreCouplingStats>(), pore);
+    assert_ne!(*resumed.world.resource::<CompactionStats>(), compaction);
+    resumed.restore(&Checkpoint::<DVec2>::from_bytes(&bytes).unwrap()).unwrap();
+    assert_eq!(*resumed.world.resource::<PoreCouplingStats>(), pore);
+    assert_eq!(*resumed.world.resource::<CompactionStats>(), compaction);
+    let summary = resumed.summary(0.0, EndReason::EndTime);
+    assert_eq!(summary.pore_coupling, Some(pore));
+    assert_eq!(summary.compaction, Some(compaction));
+}

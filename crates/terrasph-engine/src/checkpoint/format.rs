@@ -2,6 +2,8 @@
 //! [`Checkpoint::from_bytes`]).
 
 use crate::physics::inflow::{FlowCount, InflowCheckpoint};
+use crate::physics::seepage::PoreCouplingStats;
+use crate::physics::soil::update::CompactionStats;
 use crate::services::energy::EnergyBudget;
 use crate::services::watchdog::WatchdogState;
 use terrasph_core::{StepLimit, SymTensor, Vector};
@@ -9,7 +11,7 @@ use terrasph_core::{StepLimit, SymTensor, Vector};
 /// First bytes of every checkpoint file.
 pub const MAGIC: [u8; 8] = *b"TSPHCKPT";
 /// Version of the layout; bumped on any change.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
 /// Why a checkpoint's bytes are not a checkpoint this terrasph reads ([`Checkpoint::from_bytes`]).
@@ -157,6 +159,11 @@ pub struct Checkpoint<V: Vector> {
     pub checkpoint_every: Option<f64>,
     /// The inflows' and outlets' state (None: the scene has none).
     pub inflow: Option<InflowCheckpoint>,
+    /// The pore-pressure limiter's record so far (None: the scene has no seepage soil), so that
+    /// a resumed run's `summary.json` counts from the start of the run.
+    pub pore_coupling: Option<PoreCouplingStats>,
+    /// The compaction floor's record so far (None: no soil with a compaction limit).
+    pub compaction: Option<CompactionStats>,
     /// The plugins' per-particle values ([`crate::checkpoint_fields`]): (name, one value per
     /// particle in the order of `particles`, NaN where a particle has none).
     pub plugin_fields: Vec<(String, Vec<f64>)>,
@@ -419,6 +426,19 @@ impl<V: Vector> Checkpoint<V> {
         if let Some(f) = &self.inflow {
             w.inflow(f);
         }
+        w.u8(self.pore_coupling.is_some() as u8);
+        if let Some(s) = &self.pore_coupling {
+            w.u64(s.limited_steps);
+            w.u64(s.limited_particle_steps);
+            w.f64(s.smallest_factor);
+            w.f64(s.largest_omega_dt);
+        }
+        w.u8(self.compaction.is_some() as u8);
+        if let Some(s) = &self.compaction {
+            w.u64(s.acted_steps);
+            w.u64(s.acted_particle_steps);
+            w.f64(s.densest);
+        }
         w.u64(self.plugin_fields.len() as u64);
         for (name, values) in &self.plugin_fields {
             w.u64(name.len() as u64);
@@ -529,6 +549,21 @@ impl<V: Vector> Checkpoint<V> {
         let watchdog = WatchdogState { dt_first: r.opt_f64()? };
         let checkpoint_every = r.opt_f64()?;
         let inflow = if r.flag()? { Some(r.inflow()?) } else { None };
+        let pore_coupling = if r.flag()? {
+            Some(PoreCouplingStats {
+                limited_steps: r.u64()?,
+                limited_particle_steps: r.u64()?,
+                smallest_factor: r.f64()?,
+                largest_omega_dt: r.f64()?,
+            })
+        } else {
+            None
+        };
+        let compaction = if r.flag()? {
+            Some(CompactionStats { acted_steps: r.u64()?, acted_particle_steps: r.u64()?, densest: r.f64()? })
+        } else {
+            None
+        };
         let n_fields = r.len(16)?;
         let mut plugin_fields = Vec::with_capacity(n_fields);
         for _ in 0..n_fields {
@@ -590,6 +625,8 @@ impl<V: Vector> Checkpoint<V> {
             watchdog,
             checkpoint_every,
             inflow,
+            pore_coupling,
+            compaction,
             plugin_fields,
             particles,
             neighbour_reference,
@@ -652,6 +689,13 @@ mod tests {
                 series_rows: 4,
                 series_next: 0.7,
             }),
+            pore_coupling: Some(PoreCouplingStats {
+                limited_steps: 3,
+                limited_particle_steps: 17,
+                smallest_factor: 0.25,
+                largest_omega_dt: 1.5,
+            }),
+            compaction: Some(CompactionStats { acted_steps: 2, acted_particle_steps: 5, densest: 1.07 }),
             plugin_fields: vec![("heat.temperature".into(), vec![293.0, f64::NAN])],
             particles: vec![particle(1), particle(2)],
             neighbour_reference: Some(vec![DVec2::new(0.1, 0.2), DVec2::new(0.2, 0.2)]),
@@ -678,7 +722,14 @@ mod tests {
         let back = Checkpoint::<DVec2>::from_bytes(&bytes).unwrap();
         assert!(same(&c, &back), "{back:?}");
         assert_eq!(back.to_bytes(), bytes);
-        let bare = Checkpoint { inflow: None, neighbour_reference: None, plugin_fields: Vec::new(), ..c };
+        let bare = Checkpoint {
+            inflow: None,
+            pore_coupling: None,
+            compaction: None,
+            neighbour_reference: None,
+            plugin_fields: Vec::new(),
+            ..c
+        };
         assert_eq!(Checkpoint::<DVec2>::from_bytes(&bare.to_bytes()).unwrap(), bare);
     }
 
@@ -705,7 +756,10 @@ mod tests {
         reseal(&mut bytes);
         let e = Checkpoint::<DVec2>::from_bytes(&bytes).unwrap_err();
         assert_eq!(e, FormatError::Version { found: FORMAT_VERSION + 1 });
-        assert_eq!(e.to_string(), format!("format version 4; this terrasph reads version {FORMAT_VERSION}"));
+        assert_eq!(
+            e.to_string(),
+            format!("format version {}; this terrasph reads version {FORMAT_VERSION}", FORMAT_VERSION + 1)
+        );
     }
 
     #[test]

@@ -10,7 +10,8 @@
 //! offsets, the counts, the next id, which particles are in a nozzle's buffer) and, with a
 //! Verlet skin, the positions of the last neighbour-grid build (so the resumed run keeps the
 //! same neighbour order: [`crate::skin`]), and the per-particle values plugins registered
-//! ([`crate::checkpoint_fields`]). Everything else is rebuilt from the scenario, which the run's
+//! ([`crate::checkpoint_fields`]), and the run statistics of `summary.json` that count from the
+//! start (the pore-pressure limiter's and the compaction floor's records). Everything else is rebuilt from the scenario, which the run's
 //! `scenario.ron` holds; a tag (a hash of that text) guards against resuming another scene.
 //!
 //! Format (little-endian): magic `TSPHCKPT`, format version (u32), dimensions (u32), scene

@@ -6,7 +6,9 @@ use crate::ground::components::*;
 use crate::ground::config::{RunStatus, SimClock};
 use crate::ground::error::SimError;
 use crate::physics::inflow::{InNozzle, InflowShapeError, Inflows};
+use crate::physics::seepage::PoreCouplingStats;
 use crate::physics::soil::PlasticStrain;
+use crate::physics::soil::update::CompactionStats;
 use crate::services::checkpoint_fields::FieldError;
 use crate::services::energy::EnergyBudget;
 use crate::services::energy_series::{EnergySeries, energy_columns};
@@ -187,6 +189,8 @@ impl<V: Vector> Simulation<V> {
             watchdog: self.world.get_resource::<WatchdogState>().copied().unwrap_or_default(),
             checkpoint_every: None,
             inflow,
+            pore_coupling: self.world.get_resource::<PoreCouplingStats>().copied(),
+            compaction: self.world.get_resource::<CompactionStats>().copied(),
             plugin_fields,
             particles,
             neighbour_reference,
@@ -286,6 +290,14 @@ impl<V: Vector> Simulation<V> {
         }
         self.world.insert_resource(c.energy);
         self.world.insert_resource(c.watchdog);
+        // the run statistics of `summary.json`, where this scene keeps them (the scene tag
+        // already says it is the checkpoint's scene)
+        if let Some(s) = c.pore_coupling.filter(|_| self.world.contains_resource::<PoreCouplingStats>()) {
+            self.world.insert_resource(s);
+        }
+        if let Some(s) = c.compaction.filter(|_| self.world.contains_resource::<CompactionStats>()) {
+            self.world.insert_resource(s);
+        }
         {
             // The neighbour grid of the interrupted run: sorted by its reference at the next
             // build (or rebuilt from the current positions when there is none).

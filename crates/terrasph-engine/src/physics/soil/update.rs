@@ -73,8 +73,8 @@ pub fn soil_update<V: Vector>(
 
 /// Resource: the compaction floor's record over the run (`terrasph_core::constitutive::
 /// compaction`), reported in `summary.json` (`compaction`) and in the log at the end; present
-/// only in a scene whose soil has a `compaction_limit`. Not checkpointed: a resumed run counts
-/// from its resume.
+/// only in a scene whose soil has a `compaction_limit`. Checkpointed, so a resumed run counts
+/// from the start of the run.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct CompactionStats {
     /// Steps in which the floor raised at least one soil particle's pressure.
