@@ -368,8 +368,8 @@ impl CandidateRanges {
 
 /// `x.round()` (half-way cases away from zero), bit for bit, signed zeros and NaN included,
 /// without the call into libm that `f64::round` is on x86-64's baseline (no SSE4.1 `roundsd`):
-/// that call in the neighbour loops' `min_image` made the compiler keep the loops' sums on the
-/// stack. Exact: for |x| < 2⁵² the truncation t is exact and x − t is exact; beyond, every f64
+/// with that call in `min_image`, the compiler kept the velocity gradient's running sums on the
+/// stack (`perf annotate`, benches/README.md, session 19). Exact: for |x| < 2⁵² the truncation t is exact and x − t is exact; beyond, every f64
 /// is an integer.
 #[inline(always)]
 pub fn round_ties_away(x: f64) -> f64 {

@@ -4,9 +4,10 @@
 //! The cell scan tests every particle of the 5^d block of cells around a particle, in 2D
 //! about twice as many as lie within the support (the block's 25 h² against the circle's
 //! 4π h², `crate::grid`); every neighbour loop of a step repeats that scan. The list does it
-//! once per grid build and keeps only the particles within the cut-off, in scan order. A loop that walks the list instead of the cells, with
-//! the same test of its own cut-off (no larger than the list's), therefore visits the same
-//! neighbours in the same order: its sums are bit-identical to the cell scan's.
+//! once per grid build and keeps only the particles within the cut-off, in scan order. A loop
+//! that walks the list instead of the cells, with the same test of its own cut-off (no larger
+//! than the list's), therefore visits the same neighbours in the same order: its sums are
+//! bit-identical to the cell scan's.
 //!
 //! With a Verlet skin s (`terrasph_engine::skin`) the list is built at each re-sort with the
 //! grid's enlarged support (1 + s)·2h from the positions sorted by, and kept while the sort

@@ -203,7 +203,7 @@ impl<V: Vector> Simulation<V> {
         let Simulation { world, schedule, .. } = self;
         // From a worker, each system's parallel loop starts there instead of handing its work
         // to the pool and waiting: on the 5k-particle column collapse (2 threads) the CLI's
-        // step took 12 % less in two alternating pairs of runs (benches/README.md).
+        // step took 12 % and 23 % less in two alternating pairs of runs (benches/README.md).
         rayon::scope(|_| step_world::<V>(world, |w| schedule.run(w)))?;
         Ok(())
     }

@@ -11,8 +11,8 @@
 //! Verlet skin, the positions of the last neighbour-grid build (so the resumed run keeps the
 //! same neighbour order: [`crate::skin`]), and the per-particle values plugins registered
 //! ([`crate::checkpoint_fields`]), and the run statistics of `summary.json` that count from the
-//! start (the pore-pressure limiter's and the compaction floor's records). Everything else is rebuilt from the scenario, which the run's
-//! `scenario.ron` holds; a tag (a hash of that text) guards against resuming another scene.
+//! start (the pore-pressure limiter's and the compaction floor's records). Everything else is
+//! rebuilt from the scenario, which the run's `scenario.ron` holds; a tag (a hash of that text) guards against resuming another scene.
 //!
 //! Format (little-endian): magic `TSPHCKPT`, format version (u32), dimensions (u32), scene
 //! tag (u64), payload length (u64), payload, FNV-1a 64 checksum of all bytes before it. A
