@@ -3,7 +3,8 @@
 //!
 //! A scenario is a RON file describing materials, bodies of water or soil,
 //! walls, the resolution and the run length. Quantities are SI (m, s, kg,
-//! Pa), angles are in degrees, points are `(x, y)` in metres (2D).
+//! Pa), angles are in degrees, points are `(x, y)` in metres in a 2D scene (the default) and
+//! `(x, y, z)` in a 3D one (`dimensions: 3`).
 //!
 //! ```
 //! let text = r#"(
@@ -36,8 +37,10 @@ mod overrides;
 mod preset;
 mod schema;
 mod validate;
+mod xyz;
 
 pub use error::{Problem, ScenarioError};
+pub use geometry::solids::{Point3, fill_solid, is_solid, profile_axes, solid_bounds, solid_volume};
 pub use geometry::{
     Point, fill_shape, lattice_count, points_bounds, polygon_self_intersection, polygon_signed_area,
     polyline_length, segments_intersect, shape_area, shape_bounds,

@@ -64,12 +64,32 @@ pub fn load_str(text: &str, source_name: &str, overrides: &[String]) -> Result<S
 /// # Errors
 /// [`ScenarioError::Parse`] with the line and column of the first error.
 pub fn parse_str(text: &str, source_name: &str) -> Result<Scenario, ScenarioError> {
-    ron_options().from_str::<Scenario>(text).map_err(|e| ScenarioError::Parse {
+    let mut scenario = ron_options().from_str::<Scenario>(text).map_err(|e| ScenarioError::Parse {
         source_name: source_name.to_string(),
         line: e.position.line,
         column: e.position.col,
         message: e.code.to_string(),
-    })
+    })?;
+    lift_defaults(&mut scenario);
+    Ok(scenario)
+}
+
+/// In a 3D scene, the vectors a file may leave at their 2D default take three components:
+/// gravity `(0, -9.81)` becomes `(0, -9.81, 0)` and a body's zero velocity `(0, 0, 0)`. A
+/// vector written with two components that differs from those defaults stays as written (and
+/// validation reports it).
+fn lift_defaults(s: &mut Scenario) {
+    if s.dimensions != 3 {
+        return;
+    }
+    if s.gravity == crate::schema::default_gravity() {
+        s.gravity = crate::Xyz::new(0.0, -crate::STANDARD_GRAVITY, 0.0);
+    }
+    for b in &mut s.bodies {
+        if b.velocity == crate::Xyz::default() {
+            b.velocity = crate::Xyz::new(0.0, 0.0, 0.0);
+        }
+    }
 }
 
 /// The scenario as pretty RON that [`parse_str`] reads back to an equal

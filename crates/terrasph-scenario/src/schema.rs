@@ -3,12 +3,16 @@
 //! Every struct rejects unknown fields, so a misspelt field name is an error
 //! rather than a silently ignored line. Optional fields state their default in
 //! their documentation. All quantities are SI: metres, seconds, kilograms,
-//! pascals; angles are in degrees. The simulation is 2D: a point is an
-//! `(x, y)` pair in metres.
+//! pascals; angles are in degrees. A scene is 2D (plane strain, the default) or 3D
+//! ([`Scenario::dimensions`]): its points and vectors are [`Xyz`] values written `(x, y)` or
+//! `(x, y, z)`, polygons and polylines are planar `(x, y)` pairs, and the 3D shapes and walls
+//! take `(x, y, z)` triples.
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
+
+pub use crate::xyz::Xyz;
 
 pub use crate::material::{
     Material, Soil, SoundSpeed, ViscosityModel, ViscositySwitch, Water, YieldCriterion,
@@ -32,9 +36,15 @@ pub struct Scenario {
     /// Free text describing the run. Default: empty.
     #[serde(default)]
     pub description: String,
-    /// Gravitational acceleration `(gx, gy)`, m/s². Default: `(0.0, -9.81)`.
+    /// 2 (plane strain) or 3: every vector of the scene then has that many components, and
+    /// the shapes and walls are of that dimension (a mismatch is an error naming its dotted
+    /// path). Default: 2 (not written back when 2, so 2D files print as before).
+    #[serde(default = "default_dimensions", skip_serializing_if = "is_two")]
+    pub dimensions: u8,
+    /// Gravitational acceleration `(gx, gy)` or `(gx, gy, gz)`, m/s². Default: `(0.0, -9.81)`,
+    /// in a 3D scene `(0.0, -9.81, 0.0)`.
     #[serde(default = "default_gravity")]
-    pub gravity: (f64, f64),
+    pub gravity: Xyz,
     /// Particle spacing and smoothing length.
     pub resolution: Resolution,
     /// Duration and time-step control.
@@ -99,9 +109,9 @@ pub enum Inflow {
         /// Name of a water material of [`Scenario::materials`].
         material: String,
         /// Centre of the nozzle exit `(x, y)`, m.
-        position: (f64, f64),
+        position: Xyz,
         /// Direction of the jet `(dx, dy)`; normalised by the engine, must not be zero.
-        direction: (f64, f64),
+        direction: Xyz,
         /// Width of the exit, m; at least 2 dx.
         width: f64,
         /// Jet speed, m/s; positive.
@@ -142,10 +152,10 @@ impl Inflow {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Region {
-    /// Lower-left corner `(x, y)`, m.
-    pub min: (f64, f64),
-    /// Upper-right corner `(x, y)`, m; larger than `min` on both axes.
-    pub max: (f64, f64),
+    /// Lower-left corner `(x, y)` (or `(x, y, z)`), m.
+    pub min: Xyz,
+    /// Upper-right corner, m; larger than `min` on every axis.
+    pub max: Xyz,
 }
 
 /// Where particles leave the run.
@@ -157,10 +167,10 @@ pub enum Outlet {
     Region {
         /// Unique name (columns of `inflow_outflow.csv`, `summary.json`).
         name: String,
-        /// Lower-left corner `(x, y)`, m.
-        min: (f64, f64),
-        /// Upper-right corner `(x, y)`, m; larger than `min` on both axes.
-        max: (f64, f64),
+        /// Lower-left corner `(x, y)` (or `(x, y, z)`), m.
+        min: Xyz,
+        /// Upper-right corner, m; larger than `min` on every axis.
+        max: Xyz,
     },
 }
 
@@ -182,7 +192,7 @@ impl Outlet {
 pub struct SeepageCell {
     /// Hydraulic gradient `i = −∇h` `(ix, iy)` (dimensionless), pointing along the flow:
     /// a head loss of |i| metres of water per metre.
-    pub hydraulic_gradient: (f64, f64),
+    pub hydraulic_gradient: Xyz,
 }
 
 impl Scenario {
@@ -205,9 +215,18 @@ impl Scenario {
     }
 }
 
-/// Default gravity `(0, -9.81)` m/s².
-pub fn default_gravity() -> (f64, f64) {
-    (0.0, -STANDARD_GRAVITY)
+/// Default gravity `(0, -9.81)` m/s² (lifted to `(0, -9.81, 0)` in a 3D scene as the file is
+/// read).
+pub fn default_gravity() -> Xyz {
+    Xyz::xy(0.0, -STANDARD_GRAVITY)
+}
+
+fn default_dimensions() -> u8 {
+    2
+}
+
+fn is_two(d: &u8) -> bool {
+    *d == 2
 }
 
 /// Particle spacing and smoothing length.
@@ -358,9 +377,9 @@ pub struct Body {
     pub material: String,
     /// The region to fill.
     pub shape: Shape,
-    /// Initial velocity `(vx, vy)`, m/s. Default: `(0.0, 0.0)`.
+    /// Initial velocity `(vx, vy)` (or `(vx, vy, vz)`), m/s. Default: zero.
     #[serde(default)]
-    pub velocity: (f64, f64),
+    pub velocity: Xyz,
     /// Start water from the hydrostatic density and soil from the geostatic
     /// stress (with `k0`) instead of from rest at reference density and zero
     /// stress. Default: `true`.
@@ -377,7 +396,8 @@ fn default_true() -> bool {
     true
 }
 
-/// A 2D region, coordinates in metres.
+/// A region, coordinates in metres: `Rectangle` and `Polygon` in a 2D scene; `Box`,
+/// `Cylinder`, `Sphere` and `Extrusion` in a 3D one.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Shape {
     /// An axis-aligned rectangle.
@@ -394,6 +414,113 @@ pub enum Shape {
         /// At least 3 vertices `(x, y)`, m.
         points: Vec<(f64, f64)>,
     },
+    /// 3D: an axis-aligned box.
+    Box {
+        /// Lowest corner `(x, y, z)`, m.
+        min: (f64, f64, f64),
+        /// Highest corner `(x, y, z)`, m; larger than `min` on every axis.
+        max: (f64, f64, f64),
+    },
+    /// 3D: a circular cylinder along any direction, from the centre of its base to the centre
+    /// of its top.
+    Cylinder {
+        /// Centre of the base `(x, y, z)`, m.
+        base: (f64, f64, f64),
+        /// Centre of the top `(x, y, z)`, m; not equal to `base`.
+        top: (f64, f64, f64),
+        /// Radius, m; positive.
+        radius: f64,
+    },
+    /// 3D: a ball.
+    Sphere {
+        /// Centre `(x, y, z)`, m.
+        centre: (f64, f64, f64),
+        /// Radius, m; positive.
+        radius: f64,
+    },
+    /// 3D: a simple polygon in the plane across `axis`, extruded along it from `from` to `to`.
+    /// The polygon's `(a, b)` coordinates are the two other axes in cyclic order: across z
+    /// they are `(x, y)`, across x `(y, z)`, across y `(z, x)`.
+    Extrusion {
+        /// The axis of the extrusion.
+        axis: Axis,
+        /// At least 3 vertices `(a, b)` of the profile, m (closed automatically).
+        points: Vec<(f64, f64)>,
+        /// Start of the extrusion along `axis`, m.
+        from: f64,
+        /// End of the extrusion along `axis`, m; larger than `from`.
+        to: f64,
+    },
+}
+
+/// A coordinate axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Axis {
+    /// x.
+    X,
+    /// y.
+    Y,
+    /// z.
+    Z,
+}
+
+impl Axis {
+    /// 0, 1 or 2.
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+}
+
+/// The six faces of an axis-aligned box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Face {
+    /// The face at the lowest x.
+    XMin,
+    /// The face at the highest x.
+    XMax,
+    /// The face at the lowest y.
+    YMin,
+    /// The face at the highest y.
+    YMax,
+    /// The face at the lowest z.
+    ZMin,
+    /// The face at the highest z.
+    ZMax,
+}
+
+impl Face {
+    /// The face's axis (0, 1, 2) and whether it is the high one.
+    pub fn axis_and_side(self) -> (usize, bool) {
+        match self {
+            Face::XMin => (0, false),
+            Face::XMax => (0, true),
+            Face::YMin => (1, false),
+            Face::YMax => (1, true),
+            Face::ZMin => (2, false),
+            Face::ZMax => (2, true),
+        }
+    }
+}
+
+/// A 3D wall's surface.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum WallSurface {
+    /// The inside of an axis-aligned box (a tank): wall particles fill the shell outside its
+    /// closed faces, edges and corners included (a voxel fill, so no gap at an edge and no
+    /// overlap at a corner), with their normals pointing into the box.
+    Box {
+        /// Lowest corner of the inside `(x, y, z)`, m.
+        min: (f64, f64, f64),
+        /// Highest corner of the inside `(x, y, z)`, m; larger than `min` on every axis.
+        max: (f64, f64, f64),
+        /// Faces left open (no wall), e.g. `[YMax]` for a tank open at the top. Default: none.
+        #[serde(default)]
+        open: Vec<Face>,
+    },
 }
 
 /// A solid boundary: a polyline of straight segments at any angle.
@@ -403,9 +530,14 @@ pub struct Wall {
     /// Name used by [`Probe::WallForce`]. Default: empty (unnamed).
     #[serde(default)]
     pub name: String,
-    /// Vertices `(x, y)` of the polyline, m; at least 2, consecutive points
-    /// distinct.
+    /// 2D: vertices `(x, y)` of the polyline, m; at least 2, consecutive points
+    /// distinct. Default: none (a 3D wall gives `surface` instead).
+    #[serde(default)]
     pub points: Vec<(f64, f64)>,
+    /// 3D: the wall's surface (a 3D scene's walls give this instead of `points`). Default:
+    /// none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<WallSurface>,
     /// How the wall acts on particles. Default:
     /// `Particles(layers: 3, no_slip: true)`.
     #[serde(default)]
@@ -427,8 +559,8 @@ pub struct Wall {
 pub enum WallMotion {
     /// Constant velocity between two times, at rest before and after.
     Translate {
-        /// Velocity `(vx, vy)`, m/s.
-        velocity: (f64, f64),
+        /// Velocity `(vx, vy)` (or `(vx, vy, vz)`), m/s.
+        velocity: Xyz,
         /// Time the motion starts, s, ≥ 0. Default: 0.
         #[serde(default)]
         start: f64,
@@ -442,7 +574,7 @@ pub enum WallMotion {
     /// the last one.
     Path {
         /// At least 2 waypoints `(t, (dx, dy))`, s and m.
-        points: Vec<(f64, (f64, f64))>,
+        points: Vec<(f64, Xyz)>,
     },
 }
 
@@ -491,16 +623,19 @@ pub struct Periodic {
     /// `(min, max)` of the period along y, m. Default: not periodic.
     #[serde(default)]
     pub y: Option<(f64, f64)>,
+    /// `(min, max)` of the period along z (3D scenes), m. Default: not periodic.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<(f64, f64)>,
 }
 
 /// An axis-aligned box; a particle leaving it ends the run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Domain {
-    /// Lower-left corner `(x, y)`, m.
-    pub min: (f64, f64),
-    /// Upper-right corner `(x, y)`, m.
-    pub max: (f64, f64),
+    /// Lower-left corner `(x, y)` (or `(x, y, z)`), m.
+    pub min: Xyz,
+    /// Upper-right corner, m.
+    pub max: Xyz,
 }
 
 /// What to write and how often.
@@ -528,15 +663,15 @@ pub enum Probe {
     Pressure {
         /// Unique name of the probe (column name in the CSV output).
         name: String,
-        /// Location `(x, y)`, m.
-        at: (f64, f64),
+        /// Location `(x, y)` (or `(x, y, z)`), m.
+        at: Xyz,
     },
     /// Kernel-interpolated velocity at a point, m/s.
     Velocity {
         /// Unique name of the probe.
         name: String,
-        /// Location `(x, y)`, m.
-        at: (f64, f64),
+        /// Location `(x, y)` (or `(x, y, z)`), m.
+        at: Xyz,
     },
     /// Height of the free surface of water above a vertical line, m.
     WaterLevel {

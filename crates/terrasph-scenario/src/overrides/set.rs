@@ -190,10 +190,11 @@ fn quote(s: &str) -> String {
 }
 
 fn parse_index(key: &str, tuple_len: usize) -> Option<usize> {
-    if tuple_len == 2 {
+    if tuple_len == 2 || tuple_len == 3 {
         match key {
             "x" => return Some(0),
             "y" => return Some(1),
+            "z" if tuple_len == 3 => return Some(2),
             _ => {}
         }
     }

@@ -1,6 +1,6 @@
 //! The `bodies` section: materials, shapes, sizes and where the bodies lie.
 
-use super::region::{contains, finite_point};
+use super::region::contains;
 use super::text::{approx, bbox_text, count_text, num, pt};
 use super::{Checker, MAX_POLYGON_POINTS};
 use crate::geometry::{
@@ -37,7 +37,14 @@ impl Checker {
             }
             self.point(&format!("{base}.velocity"), "velocity", b.velocity);
             let shape_path = format!("{base}.shape");
-            if self.shape(&shape_path, &b.shape) {
+            if crate::is_solid(&b.shape) {
+                if self.solid(&shape_path, &b.shape)
+                    && let Some(dx) = dx
+                {
+                    self.solid_size(&shape_path, &b.shape, dx);
+                }
+                self.solid_placement(s, &shape_path, &b.shape);
+            } else if self.shape(&shape_path, &b.shape) {
                 if let Some(dx) = dx {
                     self.body_size(&shape_path, &b.shape, dx);
                 }
@@ -46,7 +53,7 @@ impl Checker {
                 // the side gravity points away from.
                 let open_top = |(lo, hi): (Point, Point)| {
                     let mut hi = hi;
-                    if s.gravity.1 < 0.0 {
+                    if s.gravity.y < 0.0 {
                         hi.1 = f64::INFINITY;
                     }
                     (lo, hi)
@@ -66,9 +73,9 @@ impl Checker {
                     );
                 }
                 if let Some(d) = &s.domain
-                    && finite_point(d.min)
-                    && finite_point(d.max)
-                    && !contains((d.min, d.max), bb)
+                    && d.min.is_finite()
+                    && d.max.is_finite()
+                    && !contains((d.min.to_pair(), d.max.to_pair()), bb)
                 {
                     self.push(
                         &shape_path,
@@ -77,7 +84,7 @@ impl Checker {
                             "body lies outside the domain: its bounding box {} m is not within \
                              the domain {} m",
                             bbox_text(bb),
-                            bbox_text((d.min, d.max))
+                            bbox_text((d.min.to_pair(), d.max.to_pair()))
                         ),
                     );
                 }
@@ -85,9 +92,12 @@ impl Checker {
         }
     }
 
-    /// Checks a shape's own rules; returns whether it is well formed.
+    /// Checks a 2D shape's own rules; returns whether it is well formed.
     fn shape(&mut self, path: &str, shape: &Shape) -> bool {
         match shape {
+            Shape::Box { .. } | Shape::Cylinder { .. } | Shape::Sphere { .. } | Shape::Extrusion { .. } => {
+                self.solid(path, shape)
+            }
             Shape::Rectangle { min, max } => {
                 let a = self.point(&format!("{path}.min"), "rectangle min", *min);
                 let b = self.point(&format!("{path}.max"), "rectangle max", *max);
@@ -104,78 +114,82 @@ impl Checker {
                 );
                 false
             }
-            Shape::Polygon { points } => {
-                let n = points.len();
-                if n < 3 {
-                    self.push(
-                        format!("{path}.points"),
-                        "polygon has >= 3 points",
-                        format!("a polygon needs at least 3 points, got {n}"),
-                    );
-                    return false;
-                }
-                if n > MAX_POLYGON_POINTS {
-                    self.push(
-                        format!("{path}.points"),
-                        "polygon has <= 10 000 points",
-                        format!(
-                            "a polygon may have at most {} points, got {}",
-                            count_text(MAX_POLYGON_POINTS as f64),
-                            count_text(n as f64)
-                        ),
-                    );
-                    return false;
-                }
-                let mut ok = true;
-                for (k, p) in points.iter().enumerate() {
-                    ok &= self.point(&format!("{path}.points[{k}]"), "polygon point", *p);
-                }
-                if !ok {
-                    return false;
-                }
-                if points[n - 1] == points[0] {
-                    self.push(
-                        format!("{path}.points[{}]", n - 1),
-                        "first point not repeated",
-                        "the last point repeats the first; polygons close automatically, \
-                         remove the last point",
-                    );
-                    return false;
-                }
-                for k in 1..n {
-                    if points[k] == points[k - 1] {
-                        self.push(
-                            format!("{path}.points[{k}]"),
-                            "distinct consecutive points",
-                            format!("point {} repeats the previous point (zero-length edge)", pt(points[k])),
-                        );
-                        ok = false;
-                    }
-                }
-                if !ok {
-                    return false;
-                }
-                let area = polygon_signed_area(points).abs();
-                let (lo, hi) = shape_bounds(shape);
-                let scale = (hi.0 - lo.0).max(hi.1 - lo.1);
-                let crossing = polygon_self_intersection(points);
-                let tiny = area.is_nan() || area <= 1e-12 * scale * scale;
-                if all_collinear(points) || (tiny && crossing.is_none()) {
-                    self.push(path, "non-zero area", "polygon has zero area (its points are collinear)");
-                    return false;
-                }
-                if let Some((i, j)) = crossing {
-                    let edge = |k: usize| format!("{}–{}", pt(points[k]), pt(points[(k + 1) % n]));
-                    self.push(
-                        path,
-                        "not self-intersecting",
-                        format!("polygon intersects itself: edge {} meets edge {}", edge(i), edge(j)),
-                    );
-                    return false;
-                }
-                true
+            Shape::Polygon { points } => self.polygon(path, points),
+        }
+    }
+
+    /// A polygon's rules (a 2D body, a 3D extrusion's profile): 3 to [`MAX_POLYGON_POINTS`]
+    /// finite points, not closed by hand, no zero-length edge, a non-zero area, simple.
+    pub(super) fn polygon(&mut self, path: &str, points: &[Point]) -> bool {
+        let n = points.len();
+        if n < 3 {
+            self.push(
+                format!("{path}.points"),
+                "polygon has >= 3 points",
+                format!("a polygon needs at least 3 points, got {n}"),
+            );
+            return false;
+        }
+        if n > MAX_POLYGON_POINTS {
+            self.push(
+                format!("{path}.points"),
+                "polygon has <= 10 000 points",
+                format!(
+                    "a polygon may have at most {} points, got {}",
+                    count_text(MAX_POLYGON_POINTS as f64),
+                    count_text(n as f64)
+                ),
+            );
+            return false;
+        }
+        let mut ok = true;
+        for (k, p) in points.iter().enumerate() {
+            ok &= self.point(&format!("{path}.points[{k}]"), "polygon point", *p);
+        }
+        if !ok {
+            return false;
+        }
+        if points[n - 1] == points[0] {
+            self.push(
+                format!("{path}.points[{}]", n - 1),
+                "first point not repeated",
+                "the last point repeats the first; polygons close automatically, \
+                 remove the last point",
+            );
+            return false;
+        }
+        for k in 1..n {
+            if points[k] == points[k - 1] {
+                self.push(
+                    format!("{path}.points[{k}]"),
+                    "distinct consecutive points",
+                    format!("point {} repeats the previous point (zero-length edge)", pt(points[k])),
+                );
+                ok = false;
             }
         }
+        if !ok {
+            return false;
+        }
+        let area = polygon_signed_area(points).abs();
+        let (lo, hi) = crate::points_bounds(points).unwrap_or(((0.0, 0.0), (0.0, 0.0)));
+        let scale = (hi.0 - lo.0).max(hi.1 - lo.1);
+        let crossing = polygon_self_intersection(points);
+        let tiny = area.is_nan() || area <= 1e-12 * scale * scale;
+        if all_collinear(points) || (tiny && crossing.is_none()) {
+            self.push(path, "non-zero area", "polygon has zero area (its points are collinear)");
+            return false;
+        }
+        if let Some((i, j)) = crossing {
+            let edge = |k: usize| format!("{}–{}", pt(points[k]), pt(points[(k + 1) % n]));
+            self.push(
+                path,
+                "not self-intersecting",
+                format!("polygon intersects itself: edge {} meets edge {}", edge(i), edge(j)),
+            );
+            return false;
+        }
+        true
     }
 
     /// A well-formed body must hold at least one particle and have no side

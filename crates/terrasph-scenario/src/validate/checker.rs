@@ -1,9 +1,8 @@
 //! The [`Checker`] that collects problems, and its rules for single numbers and points.
 
-use super::region::finite_point;
 use super::text::num;
 use crate::error::Problem;
-use crate::geometry::Point;
+use crate::xyz::Xyz;
 
 /// Collects the problems found, in the order the rules run.
 #[derive(Default)]
@@ -26,13 +25,14 @@ impl Checker {
         }
     }
 
-    /// Reports a point with a non-finite coordinate; returns whether both
-    /// coordinates are finite.
-    pub(crate) fn point(&mut self, path: &str, what: &str, p: Point) -> bool {
-        if finite_point(p) {
+    /// Reports a point or vector (a pair or an [`Xyz`]) with a non-finite coordinate; returns
+    /// whether every coordinate is finite.
+    pub(crate) fn point(&mut self, path: &str, what: &str, p: impl Into<Xyz>) -> bool {
+        let p = p.into();
+        if p.is_finite() {
             true
         } else {
-            self.push(path, "finite", format!("{what} must have finite coordinates, got ({}, {})", p.0, p.1));
+            self.push(path, "finite", format!("{what} must have finite coordinates, got {p}"));
             false
         }
     }

@@ -7,8 +7,9 @@ use crate::geometry::{polyline_length, shape_area};
 use crate::schema::{Scenario, WallModel};
 
 /// Estimated particles of a scenario at its spacing `resolution.dx`: bodies by area
-/// (area / dx²), walls by length (length / dx + 1 per line, times `layers` for particle
-/// walls). Bodies and walls with non-finite coordinates are left out.
+/// (area / dx²) or volume (volume / dx³), walls by length (length / dx + 1 per line, times
+/// `layers` for particle walls) or, for a box wall, by the volume of its shell of `layers`
+/// particles. Bodies and walls with non-finite coordinates are left out.
 ///
 /// The one estimate used both by [`crate::validate`] (the [`MAX_PARTICLES`] limit) and by
 /// the engine (its memory check before anything is allocated).
@@ -17,10 +18,27 @@ pub fn estimated_particles(s: &Scenario) -> f64 {
     let mut total = 0.0;
     for b in &s.bodies {
         if shape_is_finite(&b.shape) {
-            total += shape_area(&b.shape) / (dx * dx);
+            total += if crate::is_solid(&b.shape) {
+                crate::solid_volume(&b.shape) / dx.powi(3)
+            } else {
+                shape_area(&b.shape) / (dx * dx)
+            };
         }
     }
     for w in &s.walls {
+        if let Some(crate::WallSurface::Box { min, max, .. }) = &w.surface {
+            let layers = match w.model {
+                WallModel::Particles { layers, .. } => f64::from(layers),
+                WallModel::Repulsive { .. } => 1.0,
+            };
+            let t = layers * dx;
+            let (a, b, c) = (max.0 - min.0, max.1 - min.1, max.2 - min.2);
+            let shell = (a + 2.0 * t) * (b + 2.0 * t) * (c + 2.0 * t) - a.max(0.0) * b.max(0.0) * c.max(0.0);
+            if shell.is_finite() {
+                total += shell.max(0.0) / dx.powi(3);
+            }
+            continue;
+        }
         if !w.points.iter().all(|p| finite_point(*p)) {
             continue;
         }

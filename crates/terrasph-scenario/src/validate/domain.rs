@@ -9,7 +9,7 @@ impl Checker {
     /// h_over_dx are valid, `resolution_ok`).
     pub(super) fn periodic(&mut self, s: &Scenario, resolution_ok: bool) {
         let four_h = resolution_ok.then_some(4.0 * s.resolution.h_over_dx * s.resolution.dx);
-        for (axis, range) in [("x", s.periodic.x), ("y", s.periodic.y)] {
+        for (axis, range) in [("x", s.periodic.x), ("y", s.periodic.y), ("z", s.periodic.z)] {
             let Some((lo, hi)) = range else { continue };
             let path = format!("periodic.{axis}");
             if !self.point(&path, &format!("periodic range along {axis}"), (lo, hi)) {
@@ -46,11 +46,18 @@ impl Checker {
         if let Some(d) = &s.domain {
             let a = self.point("domain.min", "domain min", d.min);
             let b = self.point("domain.max", "domain max", d.max);
-            if a && b && !(d.max.0 > d.min.0 && d.max.1 > d.min.1) {
+            let (lo, hi) = (d.min.to_array(), d.max.to_array());
+            let n = d.min.len().max(d.max.len());
+            if a && b && !(0..n).all(|k| hi[k] > lo[k]) {
                 self.push(
                     "domain",
                     "max > min",
-                    format!("domain max {} must be greater than min {} on both axes", pt(d.max), pt(d.min)),
+                    format!(
+                        "domain max {} must be greater than min {} on {} axes",
+                        pt(d.max),
+                        pt(d.min),
+                        if n == 3 { "all three" } else { "both" }
+                    ),
                 );
             }
         }

@@ -9,6 +9,12 @@ use crate::geometry::Point;
 use crate::material::Material;
 use crate::schema::{Inflow, Outlet, Scenario};
 
+/// A reservoir's region as `(x, y)` pairs.
+struct PairBox {
+    min: Point,
+    max: Point,
+}
+
 /// A nozzle must not point into a wall closer than this many dx to its exit.
 pub const NOZZLE_WALL_CLEARANCE: f64 = 3.0;
 
@@ -43,7 +49,7 @@ fn ray_segment(o: Point, d: Point, a: Point, b: Point) -> Option<f64> {
 /// grown by 10 % and 4h, open upwards against gravity), or the given domain.
 fn domain_box(s: &Scenario, h: f64) -> Option<(Point, Point)> {
     if let Some(d) = &s.domain {
-        return (finite_point(d.min) && finite_point(d.max)).then_some((d.min, d.max));
+        return (d.min.is_finite() && d.max.is_finite()).then_some((d.min.to_pair(), d.max.to_pair()));
     }
     let mut boxes: Vec<(Point, Point)> = s
         .bodies
@@ -60,15 +66,15 @@ fn domain_box(s: &Scenario, h: f64) -> Option<(Point, Point)> {
     }
     for i in &s.inflows {
         if let Inflow::Nozzle { position, .. } = i
-            && finite_point(*position)
+            && position.is_finite()
         {
-            boxes.push((*position, *position));
+            boxes.push((position.to_pair(), position.to_pair()));
         }
     }
     let bb = boxes.into_iter().reduce(union)?;
     let size = (bb.1.0 - bb.0.0).max(bb.1.1 - bb.0.1);
     let (lo, mut hi) = grow(bb, 0.1 * size + 4.0 * h);
-    if s.gravity.1 < 0.0 {
+    if s.gravity.y < 0.0 {
         hi.1 += hi.1 - lo.1;
     }
     Some((lo, hi))
@@ -98,6 +104,8 @@ pub(crate) fn check(c: &mut Checker, s: &Scenario, dx: Option<f64>, wall_box: Op
         water_material(c, s, &format!("{base}.material"), material, inflow);
         match inflow {
             Inflow::Nozzle { position, direction, width, speed, start, stop, .. } => {
+                // inflows are 2D (a 3D scene's are refused by the dimension rules)
+                let (position, direction) = (&position.to_pair(), &direction.to_pair());
                 let pos_ok = c.point(&format!("{base}.position"), "nozzle position", *position);
                 let dir_ok = c.point(&format!("{base}.direction"), "nozzle direction", *direction);
                 let len = direction.0.hypot(direction.1);
@@ -181,7 +189,7 @@ pub(crate) fn check(c: &mut Checker, s: &Scenario, dx: Option<f64>, wall_box: Op
                 }
                 if let Some(walls) = wall_box {
                     let mut open = walls;
-                    if s.gravity.1 < 0.0 {
+                    if s.gravity.y < 0.0 {
                         open.1.1 = f64::INFINITY;
                     }
                     if !contains_point(open, *position) {
@@ -202,6 +210,7 @@ pub(crate) fn check(c: &mut Checker, s: &Scenario, dx: Option<f64>, wall_box: Op
                 }
             }
             Inflow::Reservoir { region, level, .. } => {
+                let region = &PairBox { min: region.min.to_pair(), max: region.max.to_pair() };
                 let path = format!("{base}.region");
                 let a = c.point(&format!("{path}.min"), "region min", region.min);
                 let b = c.point(&format!("{path}.max"), "region max", region.max);
@@ -266,6 +275,7 @@ pub(crate) fn check(c: &mut Checker, s: &Scenario, dx: Option<f64>, wall_box: Op
         let base = format!("outlets[{i}]");
         name(c, base.clone(), outlet.name());
         let Outlet::Region { min, max, .. } = outlet;
+        let (min, max) = (&min.to_pair(), &max.to_pair());
         let a = c.point(&format!("{base}.min"), "outlet min", *min);
         let b = c.point(&format!("{base}.max"), "outlet max", *max);
         if !(a && b) {

@@ -8,6 +8,7 @@
 mod bodies;
 mod checker;
 mod count;
+mod dimension;
 mod domain;
 mod header;
 mod inflow;
@@ -17,6 +18,7 @@ mod output;
 mod probes;
 mod region;
 mod resolution;
+mod solids;
 mod text;
 mod time;
 mod walls;
@@ -50,6 +52,7 @@ impl Checker {
     /// Every section in schema order; the order of the problems found follows it.
     fn check(&mut self, s: &Scenario) {
         self.header(s);
+        self.dimension(s);
         let (dx, h_ok) = self.resolution(s);
         self.time(s);
         self.materials(s);

@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 
 use super::Checker;
-use super::region::{contains_point, finite_point, grow, shape_is_finite, union};
+use super::region::{contains_point, grow, shape_is_finite, union};
 use super::text::{bbox_text, num, pt};
 use crate::geometry::{Point, shape_bounds};
 use crate::schema::Scenario;
@@ -13,7 +13,9 @@ impl Checker {
         // Where probes may be: the domain, else the walls' box, else the
         // bodies' box grown by 10 %.
         let region = match &s.domain {
-            Some(d) if finite_point(d.min) && finite_point(d.max) => Some(((d.min, d.max), "the domain")),
+            Some(d) if d.min.is_finite() && d.max.is_finite() => {
+                Some(((d.min.to_pair(), d.max.to_pair()), "the domain"))
+            }
             Some(_) => None,
             None => match wall_box {
                 Some(b) => Some((b, "the walls' bounding box")),
@@ -49,6 +51,7 @@ impl Checker {
             use crate::schema::Probe::*;
             match p {
                 Pressure { at, .. } | Velocity { at, .. } => {
+                    let at = &at.to_pair();
                     let path = format!("{base}.at");
                     if self.point(&path, "probe point", *at)
                         && let Some((bb, what)) = region

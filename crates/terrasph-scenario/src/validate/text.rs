@@ -1,6 +1,7 @@
 //! Numbers, points and boxes as the validation messages write them.
 
 use crate::geometry::Point;
+use crate::xyz::Xyz;
 
 /// A number for messages: plain for ordinary magnitudes, scientific for
 /// very large or small ones.
@@ -23,8 +24,13 @@ pub(super) fn approx(v: f64) -> String {
     }
 }
 
-pub(super) fn pt(p: Point) -> String {
-    format!("({}, {})", num(p.0), num(p.1))
+/// `(x, y)` or `(x, y, z)` with [`num`]'s numbers.
+pub(super) fn pt(p: impl Into<Xyz>) -> String {
+    let p = p.into();
+    match p.z {
+        None => format!("({}, {})", num(p.x), num(p.y)),
+        Some(z) => format!("({}, {}, {})", num(p.x), num(p.y), num(z)),
+    }
 }
 
 pub(super) fn bbox_text((lo, hi): (Point, Point)) -> String {

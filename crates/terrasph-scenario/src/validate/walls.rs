@@ -10,9 +10,15 @@ use crate::material::Material;
 use crate::schema::{Scenario, WallModel, WallMotion};
 
 /// The walls' bounding box grown by dx/2, if there are walls with finite
-/// points.
+/// points (the `(x, y)` extent of a 3D box wall's inside counts: the 2D rules on bodies and
+/// probes then see their `(x, y)` in 3D).
 pub(super) fn walls_box(s: &Scenario, dx: Option<f64>) -> Option<(Point, Point)> {
-    let pts: Vec<Point> = s.walls.iter().flat_map(|w| w.points.iter().copied()).collect();
+    let mut pts: Vec<Point> = s.walls.iter().flat_map(|w| w.points.iter().copied()).collect();
+    for w in &s.walls {
+        if let Some(crate::schema::WallSurface::Box { min, max, .. }) = &w.surface {
+            pts.extend([(min.0, min.1), (max.0, max.1)]);
+        }
+    }
     if pts.is_empty() || !pts.iter().all(|p| finite_point(*p)) {
         return None;
     }
@@ -73,7 +79,9 @@ impl Checker {
                     names.insert(&w.name, i);
                 }
             }
-            if w.points.len() < 2 {
+            if w.surface.is_some() {
+                // a 3D wall: its surface is checked with the scene's dimension
+            } else if w.points.len() < 2 {
                 self.push(
                     format!("{base}.points"),
                     "wall has >= 2 points",

@@ -40,7 +40,7 @@ fn defaults_apply_when_fields_are_left_out() {
     )"#;
     let s = load_str(text, "bare.ron", &[]).expect("loads");
     assert_eq!(s.description, "");
-    assert_eq!(s.gravity, (0.0, -9.81));
+    assert_eq!(s.gravity, (0.0, -9.81).into());
     assert_eq!(s.resolution.h_over_dx, 1.3);
     assert_eq!(s.time.cfl, 0.25);
     assert_eq!((s.time.dt_max, s.time.dt_fixed, s.time.max_steps), (None, None, None));
@@ -51,7 +51,7 @@ fn defaults_apply_when_fields_are_left_out() {
     assert!(s.probes.is_empty());
     assert!(s.output.vtu && s.output.csv);
     let b = &s.bodies[0];
-    assert_eq!(b.velocity, (0.0, 0.0));
+    assert_eq!(b.velocity, (0.0, 0.0).into());
     assert!(b.hydrostatic);
     assert_eq!(s.walls[0].model, WallModel::Particles { layers: 3, no_slip: true });
     assert_eq!(s.walls[0].friction_angle, 0.0);

@@ -11,4 +11,5 @@ mod overrides;
 mod presets;
 mod proptests;
 mod reference_doc;
+mod three_d;
 mod validate;

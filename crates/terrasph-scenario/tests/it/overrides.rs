@@ -49,10 +49,10 @@ fn field_inside_an_enum_variant_with_or_without_its_name() {
 fn whole_values_and_variants() {
     let mut s = minimal();
     set(&mut s, "bodies.0.velocity=(1.0, -2.0)").unwrap();
-    assert_eq!(s.bodies[0].velocity, (1.0, -2.0));
+    assert_eq!(s.bodies[0].velocity, (1.0, -2.0).into());
     set(&mut s, "gravity.y=-10").unwrap();
     set(&mut s, "gravity.0=0.5").unwrap();
-    assert_eq!(s.gravity, (0.5, -10.0));
+    assert_eq!(s.gravity, (0.5, -10.0).into());
     set(&mut s, "numerics.kernel=WendlandC2").unwrap();
     assert_eq!(s.numerics.kernel, KernelKind::WendlandC2);
     set(&mut s, "materials.water.sound_speed=Fixed(1480.0)").unwrap();
@@ -122,10 +122,10 @@ fn setting_absent_options() {
     set(&mut s, "periodic.x=(0.0, 1.0)").unwrap();
     assert_eq!(s.periodic.x, Some((0.0, 1.0)));
     set(&mut s, "domain=(min: (-1, -1), max: (2, 2))").unwrap();
-    assert_eq!(s.domain, Some(Domain { min: (-1.0, -1.0), max: (2.0, 2.0) }));
+    assert_eq!(s.domain, Some(Domain { min: (-1.0, -1.0).into(), max: (2.0, 2.0).into() }));
     // Once set, its parts can be set.
     set(&mut s, "domain.max.x=3").unwrap();
-    assert_eq!(s.domain.as_ref().unwrap().max, (3.0, 2.0));
+    assert_eq!(s.domain.as_ref().unwrap().max, (3.0, 2.0).into());
     // Explicit Some and None work too.
     set(&mut s, "time.dt_max=Some(0.01)").unwrap();
     assert_eq!(s.time.dt_max, Some(0.01));

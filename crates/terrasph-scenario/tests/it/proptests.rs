@@ -88,7 +88,7 @@ fn wild_scenario() -> impl Strategy<Value = Scenario> {
             (names.clone(), wild_shape(), wild_point()).prop_map(|(m, shape, velocity)| Body {
                 material: m.to_string(),
                 shape,
-                velocity,
+                velocity: velocity.into(),
                 hydrostatic: false,
                 held: false,
             }),
@@ -112,14 +112,17 @@ fn wild_scenario() -> impl Strategy<Value = Scenario> {
                     // wild motions too: a translation, a path through the wall's own points
                     motion: match layers % 3 {
                         1 => Some(WallMotion::Translate {
-                            velocity: points.first().copied().unwrap_or((0.0, 0.0)),
+                            velocity: points.first().copied().unwrap_or((0.0, 0.0)).into(),
                             start: strength.unwrap_or(0.0),
                             stop: strength,
                         }),
-                        2 => Some(WallMotion::Path { points: points.iter().map(|&p| (p.0, p)).collect() }),
+                        2 => Some(WallMotion::Path {
+                            points: points.iter().map(|&p| (p.0, p.into())).collect(),
+                        }),
                         _ => None,
                     },
                     points,
+                    surface: None,
                 }),
             0..3,
         ),
@@ -130,8 +133,8 @@ fn wild_scenario() -> impl Strategy<Value = Scenario> {
                 (names, wild_point(), wild_f64(), 0u8..5).prop_map(|(n, at, x, kind)| {
                     let name = n.to_string();
                     match kind {
-                        0 => Probe::Pressure { name, at },
-                        1 => Probe::Velocity { name, at },
+                        0 => Probe::Pressure { name, at: at.into() },
+                        1 => Probe::Velocity { name, at: at.into() },
                         2 => Probe::WaterLevel { name, x },
                         3 => Probe::Front { name, origin: x },
                         _ => Probe::WallForce { name, wall: "water".into() },
@@ -147,15 +150,16 @@ fn wild_scenario() -> impl Strategy<Value = Scenario> {
                     version,
                     name: "p".into(),
                     description: String::new(),
-                    gravity,
+                    dimensions: 2,
+                    gravity: gravity.into(),
                     resolution: Resolution { dx, h_over_dx: h },
                     time: Time { end, cfl: 0.25, dt_max: None, dt_fixed: None, max_steps: None },
                     numerics: Numerics::default(),
                     materials,
                     bodies,
                     walls,
-                    periodic: Periodic { x: px, y: None },
-                    domain: domain.map(|(min, max)| Domain { min, max }),
+                    periodic: Periodic { x: px, y: None, z: None },
+                    domain: domain.map(|(min, max)| Domain { min: min.into(), max: max.into() }),
                     output: Output { every, vtu: true, csv: true, probe_every: None },
                     probes,
                     seepage_cell: None,

@@ -265,7 +265,7 @@ fn body_material_must_exist() {
 fn every_number_must_be_finite() {
     let nan = f64::NAN;
     let cases: Vec<(fn(&mut Scenario), &str)> = vec![
-        (|s| s.gravity.1 = f64::NAN, "gravity"),
+        (|s| s.gravity.y = f64::NAN, "gravity"),
         (|s| s.resolution.dx = f64::NAN, "resolution.dx"),
         (|s| s.resolution.h_over_dx = f64::NAN, "resolution.h_over_dx"),
         (|s| s.time.end = f64::INFINITY, "time.end"),
@@ -279,15 +279,15 @@ fn every_number_must_be_finite() {
         (|s| water(s).beta = f64::NAN, "materials.water.beta"),
         (|s| water(s).sound_speed = SoundSpeed::Fixed(f64::NAN), "materials.water.sound_speed"),
         (|s| water(s).typical_speed = Some(f64::NAN), "materials.water.typical_speed"),
-        (|s| s.bodies[0].velocity = (f64::NAN, 0.0), "bodies[0].velocity"),
+        (|s| s.bodies[0].velocity = (f64::NAN, 0.0).into(), "bodies[0].velocity"),
         (|s| s.bodies[0].shape = rect((0.0, 0.0), (f64::NAN, 0.4)), "bodies[0].shape.max"),
         (|s| s.walls[0].points[1].0 = f64::NAN, "walls[0].points[1]"),
         (|s| s.walls[0].friction_angle = f64::NAN, "walls[0].friction_angle"),
         (|s| s.walls[0].model = WallModel::Repulsive { strength: Some(f64::NAN) }, "walls[0].model.strength"),
         (|s| s.periodic.x = Some((0.0, f64::INFINITY)), "periodic.x"),
-        (|s| s.domain = Some(Domain { min: (f64::NAN, 0.0), max: (1.0, 1.0) }), "domain.min"),
+        (|s| s.domain = Some(Domain { min: (f64::NAN, 0.0).into(), max: (1.0, 1.0).into() }), "domain.min"),
         (|s| s.output.every = f64::NAN, "output.every"),
-        (|s| s.probes[0] = Probe::Pressure { name: "p".into(), at: (f64::NAN, 0.0) }, "probes[0].at"),
+        (|s| s.probes[0] = Probe::Pressure { name: "p".into(), at: (f64::NAN, 0.0).into() }, "probes[0].at"),
         (|s| s.probes[1] = Probe::WaterLevel { name: "h".into(), x: f64::NAN }, "probes[1].x"),
         (|s| s.probes[2] = Probe::Front { name: "f".into(), origin: f64::INFINITY }, "probes[2].origin"),
     ];
@@ -421,14 +421,18 @@ fn subnormal_spacing_is_refused_without_scanning_the_lattice() {
 
 #[test]
 fn body_inside_domain() {
-    let p = problems_after(minimal(), |s| s.domain = Some(Domain { min: (-0.1, -0.1), max: (0.15, 1.0) }));
+    let p = problems_after(minimal(), |s| {
+        s.domain = Some(Domain { min: (-0.1, -0.1).into(), max: (0.15, 1.0).into() })
+    });
     let m = some_at(&p, "bodies[0].shape");
     assert_eq!(
         m,
         "body lies outside the domain: its bounding box (0, 0)–(0.2, 0.4) m is not within the \
          domain (-0.1, -0.1)–(0.15, 1) m"
     );
-    let p = problems_after(minimal(), |s| s.domain = Some(Domain { min: (1.0, 0.0), max: (0.0, 1.0) }));
+    let p = problems_after(minimal(), |s| {
+        s.domain = Some(Domain { min: (1.0, 0.0).into(), max: (0.0, 1.0).into() })
+    });
     assert_eq!(some_at(&p, "domain"), "domain max (0, 1) must be greater than min (1, 0) on both axes");
 }
 
@@ -485,13 +489,14 @@ fn wall_rules() {
             model: WallModel::Repulsive { strength: None },
             friction_angle: 20.0,
             motion: None,
+            surface: None,
         })
     });
     assert_eq!(p, vec![]);
     // Motions: times, order, waypoints.
     let p = problems_after(minimal(), |s| {
         s.walls[0].motion =
-            Some(WallMotion::Translate { velocity: (0.0, f64::NAN), start: -1.0, stop: Some(-2.0) })
+            Some(WallMotion::Translate { velocity: (0.0, f64::NAN).into(), start: -1.0, stop: Some(-2.0) })
     });
     assert_eq!(p.len(), 3, "{p:#?}");
     assert_eq!(
@@ -502,7 +507,11 @@ fn wall_rules() {
     assert_eq!(some_at(&p, "walls[0].motion.stop"), "the motion stops at -2 s, not after it starts (-1 s)");
     let p = problems_after(minimal(), |s| {
         s.walls[0].motion = Some(WallMotion::Path {
-            points: vec![(0.0, (0.0, 0.0)), (0.0, (0.1, 0.0)), (1.0, (f64::INFINITY, 0.0))],
+            points: vec![
+                (0.0, (0.0, 0.0).into()),
+                (0.0, (0.1, 0.0).into()),
+                (1.0, (f64::INFINITY, 0.0).into()),
+            ],
         })
     });
     assert_eq!(
@@ -541,10 +550,12 @@ fn periodic_rules() {
 #[test]
 fn probe_rules() {
     let p = problems_after(minimal(), |s| {
-        s.probes[1] = Probe::Velocity { name: "p_bottom".into(), at: (0.5, 0.5) }
+        s.probes[1] = Probe::Velocity { name: "p_bottom".into(), at: (0.5, 0.5).into() }
     });
     assert_eq!(single(&p, "probes[1].name"), "probe name `p_bottom` is already used by probes[0]");
-    let p = problems_after(minimal(), |s| s.probes[1] = Probe::Velocity { name: " ".into(), at: (0.5, 0.5) });
+    let p = problems_after(minimal(), |s| {
+        s.probes[1] = Probe::Velocity { name: " ".into(), at: (0.5, 0.5).into() }
+    });
     assert_eq!(single(&p, "probes[1].name"), "probe name must not be empty");
     let p = problems_after(minimal(), |s| {
         s.probes[3] = Probe::WallForce { name: "f".into(), wall: "gate".into() }
@@ -557,7 +568,9 @@ fn probe_rules() {
         single(&p, "probes[3].wall"),
         "no wall named `box`; no wall has a name (give one with name: \"...\")"
     );
-    let p = problems_after(minimal(), |s| s.probes[0] = Probe::Pressure { name: "p".into(), at: (1.5, 0.1) });
+    let p = problems_after(minimal(), |s| {
+        s.probes[0] = Probe::Pressure { name: "p".into(), at: (1.5, 0.1).into() }
+    });
     assert_eq!(
         single(&p, "probes[0].at"),
         "probe point (1.5, 0.1) m lies outside the walls' bounding box (-0.005, -0.005)–(1.005, 0.605) m"
@@ -569,8 +582,8 @@ fn probe_rules() {
     );
     // With a domain, the domain decides.
     let p = problems_after(minimal(), |s| {
-        s.domain = Some(Domain { min: (-1.0, -1.0), max: (2.0, 2.0) });
-        s.probes[0] = Probe::Pressure { name: "p".into(), at: (1.5, 0.1) };
+        s.domain = Some(Domain { min: (-1.0, -1.0).into(), max: (2.0, 2.0).into() });
+        s.probes[0] = Probe::Pressure { name: "p".into(), at: (1.5, 0.1).into() };
         s.probes[2] = Probe::Front { name: "front".into(), origin: 2.5 };
     });
     assert_eq!(

@@ -35,7 +35,7 @@ pub fn with_sand() -> Scenario {
     s.bodies.push(terrasph_scenario::Body {
         material: "sand".into(),
         shape: terrasph_scenario::Shape::Rectangle { min: (0.5, 0.0), max: (0.7, 0.1) },
-        velocity: (0.0, 0.0),
+        velocity: Default::default(),
         hydrostatic: true,
         held: false,
     });

@@ -1,6 +1,9 @@
-//! Filling shapes with particles on a square lattice, and shape measures.
+//! Filling shapes with particles on a square (cubic in 3D) lattice, and shape measures.
+//! The 2D shapes (rectangle, polygon) are here, the 3D ones in [`solids`].
 //!
 //! All lengths are in metres.
+
+pub mod solids;
 
 use crate::schema::Shape;
 
@@ -19,7 +22,7 @@ pub type Point = (f64, f64);
 ///   rule); points on an edge (within `1e-9 dx`) are left out.
 ///
 /// Returns no point when `dx` is not a positive finite number or the shape
-/// has non-finite coordinates.
+/// has non-finite coordinates, and none for a 3D shape ([`solids::fill_solid`] fills those).
 pub fn fill_shape(shape: &Shape, dx: f64) -> Vec<Point> {
     let mut out = Vec::new();
     visit_lattice(shape, dx, &mut |p| {
@@ -32,23 +35,29 @@ pub fn fill_shape(shape: &Shape, dx: f64) -> Vec<Point> {
 /// The axis-aligned bounding box `(min, max)` of `shape`, m.
 ///
 /// The corners are sorted component-wise, so `min <= max` even for an
-/// inverted rectangle; a polygon without points gives `((0, 0), (0, 0))`.
+/// inverted rectangle; a polygon without points gives `((0, 0), (0, 0))`. A 3D shape gives
+/// the `(x, y)` extent of its bounding box ([`solids::solid_bounds`]).
 pub fn shape_bounds(shape: &Shape) -> (Point, Point) {
     match shape {
         Shape::Rectangle { min, max } => {
             ((min.0.min(max.0), min.1.min(max.1)), (min.0.max(max.0), min.1.max(max.1)))
         }
         Shape::Polygon { points } => points_bounds(points).unwrap_or(((0.0, 0.0), (0.0, 0.0))),
+        Shape::Box { .. } | Shape::Cylinder { .. } | Shape::Sphere { .. } | Shape::Extrusion { .. } => {
+            let (lo, hi) = solids::solid_bounds(shape);
+            ((lo[0], lo[1]), (hi[0], hi[1]))
+        }
     }
 }
 
 /// The area of `shape`, m²: `w h` for a rectangle (0 if inverted), the
 /// absolute shoelace area for a polygon (which, for a self-intersecting
-/// polygon, is not the area covered).
+/// polygon, is not the area covered); 0 for a 3D shape ([`solids::solid_volume`]).
 pub fn shape_area(shape: &Shape) -> f64 {
     match shape {
         Shape::Rectangle { min, max } => (max.0 - min.0).max(0.0) * (max.1 - min.1).max(0.0),
         Shape::Polygon { points } => polygon_signed_area(points).abs(),
+        Shape::Box { .. } | Shape::Cylinder { .. } | Shape::Sphere { .. } | Shape::Extrusion { .. } => 0.0,
     }
 }
 
@@ -194,10 +203,13 @@ pub(crate) fn visit_lattice(shape: &Shape, dx: f64, f: &mut dyn FnMut(Point) -> 
             }
         }
         Shape::Polygon { points } => visit_polygon(points, dx, f),
+        Shape::Box { .. } | Shape::Cylinder { .. } | Shape::Sphere { .. } | Shape::Extrusion { .. } => {}
     }
 }
 
-fn visit_polygon(points: &[Point], dx: f64, f: &mut dyn FnMut(Point) -> bool) {
+/// Calls `f` on every point of the polygon's lattice (anchored at its bounding box's
+/// minimum, the even-odd rule, edges excluded within 10⁻⁹ dx) until it returns `false`.
+pub(crate) fn visit_polygon(points: &[Point], dx: f64, f: &mut dyn FnMut(Point) -> bool) {
     if points.len() < 3 || !points.iter().all(|p| p.0.is_finite() && p.1.is_finite()) {
         return;
     }

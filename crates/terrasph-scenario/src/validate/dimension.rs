@@ -1,0 +1,204 @@
+//! The scene's dimension: every vector, shape and wall of a 2D scene is 2D and of a 3D scene
+//! 3D, and the parts that exist in 2D only are refused in 3D by name.
+
+use super::Checker;
+use super::text::pt;
+use crate::schema::{Inflow, Outlet, Probe, Scenario, Shape, WallModel, WallMotion, WallSurface};
+use crate::xyz::Xyz;
+
+/// Every vector of the scenario with its dotted path.
+fn vectors(s: &Scenario) -> Vec<(String, Xyz)> {
+    let mut out = vec![("gravity".to_string(), s.gravity)];
+    if let Some(cell) = &s.seepage_cell {
+        out.push(("seepage_cell.hydraulic_gradient".into(), cell.hydraulic_gradient));
+    }
+    for (i, b) in s.bodies.iter().enumerate() {
+        out.push((format!("bodies[{i}].velocity"), b.velocity));
+    }
+    for (i, w) in s.walls.iter().enumerate() {
+        match &w.motion {
+            Some(WallMotion::Translate { velocity, .. }) => {
+                out.push((format!("walls[{i}].motion.velocity"), *velocity));
+            }
+            Some(WallMotion::Path { points }) => {
+                for (k, (_, d)) in points.iter().enumerate() {
+                    out.push((format!("walls[{i}].motion.points[{k}]"), *d));
+                }
+            }
+            None => {}
+        }
+    }
+    if let Some(d) = &s.domain {
+        out.push(("domain.min".into(), d.min));
+        out.push(("domain.max".into(), d.max));
+    }
+    for (i, p) in s.probes.iter().enumerate() {
+        if let Probe::Pressure { at, .. } | Probe::Velocity { at, .. } = p {
+            out.push((format!("probes[{i}].at"), *at));
+        }
+    }
+    for (i, inflow) in s.inflows.iter().enumerate() {
+        match inflow {
+            Inflow::Nozzle { position, direction, .. } => {
+                out.push((format!("inflows[{i}].position"), *position));
+                out.push((format!("inflows[{i}].direction"), *direction));
+            }
+            Inflow::Reservoir { region, .. } => {
+                out.push((format!("inflows[{i}].region.min"), region.min));
+                out.push((format!("inflows[{i}].region.max"), region.max));
+            }
+        }
+    }
+    for (i, o) in s.outlets.iter().enumerate() {
+        let Outlet::Region { min, max, .. } = o;
+        out.push((format!("outlets[{i}].min"), *min));
+        out.push((format!("outlets[{i}].max"), *max));
+    }
+    out
+}
+
+fn shape_name(shape: &Shape) -> &'static str {
+    match shape {
+        Shape::Rectangle { .. } => "Rectangle",
+        Shape::Polygon { .. } => "Polygon",
+        Shape::Box { .. } => "Box",
+        Shape::Cylinder { .. } => "Cylinder",
+        Shape::Sphere { .. } => "Sphere",
+        Shape::Extrusion { .. } => "Extrusion",
+    }
+}
+
+impl Checker {
+    /// `dimensions` is 2 or 3, and every vector, shape and wall has it; what a 3D scene
+    /// cannot have yet (nozzles and reservoirs, repulsive walls, water-level and crater
+    /// probes, plugin sections) is named.
+    pub(super) fn dimension(&mut self, s: &Scenario) {
+        let dim = match s.dimensions {
+            2 | 3 => usize::from(s.dimensions),
+            d => {
+                self.push(
+                    "dimensions",
+                    "dimensions is 2 or 3",
+                    format!("dimensions must be 2 or 3, got {d}"),
+                );
+                return;
+            }
+        };
+        let (what, comps) =
+            if dim == 3 { ("a 3D", "3 components (x, y, z)") } else { ("a 2D", "2 components (x, y)") };
+        for (path, v) in vectors(s) {
+            if v.len() != dim {
+                self.push(
+                    path,
+                    "vector has the scene's dimension",
+                    format!("{what} scene's vectors have {comps}, got {}", pt(v)),
+                );
+            }
+        }
+        for (i, b) in s.bodies.iter().enumerate() {
+            let solid = crate::is_solid(&b.shape);
+            if solid != (dim == 3) {
+                let name = shape_name(&b.shape);
+                let message = if solid {
+                    format!(
+                        "{name} is a 3D shape; a 2D scene fills Rectangle or Polygon (write \
+                         dimensions: 3 for a 3D scene)"
+                    )
+                } else {
+                    format!("{name} is a 2D shape; a 3D scene fills Box, Cylinder, Sphere or Extrusion")
+                };
+                self.push(format!("bodies[{i}].shape"), "shape has the scene's dimension", message);
+            }
+        }
+        for (i, w) in s.walls.iter().enumerate() {
+            let base = format!("walls[{i}]");
+            match (dim, &w.surface) {
+                (2, Some(_)) => self.push(
+                    format!("{base}.surface"),
+                    "wall has the scene's dimension",
+                    "a 2D scene's walls are polylines (points); surface is for 3D scenes \
+                     (dimensions: 3)",
+                ),
+                (3, None) => self.push(
+                    format!("{base}.surface"),
+                    "wall has the scene's dimension",
+                    "a 3D scene's walls give a surface, e.g. surface: Box(min: (0, 0, 0), max: \
+                     (1, 1, 1), open: [YMax]); points are 2D polylines",
+                ),
+                (3, Some(surface)) => {
+                    if !w.points.is_empty() {
+                        self.push(
+                            format!("{base}.points"),
+                            "wall has the scene's dimension",
+                            "a 3D wall gives its surface only; points are 2D polylines",
+                        );
+                    }
+                    self.wall_surface(&format!("{base}.surface"), surface);
+                    if matches!(w.model, WallModel::Repulsive { .. }) {
+                        self.push(
+                            format!("{base}.model"),
+                            "3D walls are particle walls",
+                            "repulsive walls are 2D only for now; a 3D wall is a Particles wall",
+                        );
+                    }
+                }
+                _ => {}
+            }
+        }
+        if dim == 2 && s.periodic.z.is_some() {
+            self.push("periodic.z", "periodic z in 3D", "a 2D scene has no z axis to be periodic along");
+        }
+        if dim == 3 {
+            for (i, inflow) in s.inflows.iter().enumerate() {
+                let kind = if matches!(inflow, Inflow::Nozzle { .. }) { "nozzles" } else { "reservoirs" };
+                self.push(
+                    format!("inflows[{i}]"),
+                    "inflows are 2D",
+                    format!("{kind} are 2D only for now; a 3D scene cannot have them yet"),
+                );
+            }
+            for (i, p) in s.probes.iter().enumerate() {
+                let kind = match p {
+                    Probe::WaterLevel { .. } => "WaterLevel",
+                    Probe::Crater { .. } => "Crater",
+                    _ => continue,
+                };
+                self.push(
+                    format!("probes[{i}]"),
+                    "probe works in 3D",
+                    format!("{kind} probes measure along a vertical line of a 2D scene; a 3D scene cannot have them yet"),
+                );
+            }
+            if let Some(name) = s.plugins.keys().next() {
+                self.push(
+                    format!("plugins.{name}"),
+                    "plugin sections are 2D",
+                    "plugin sections are read in 2D scenes only for now",
+                );
+            }
+        }
+    }
+
+    /// A box wall's corners: finite, max > min on every axis; no face listed twice.
+    fn wall_surface(&mut self, path: &str, surface: &WallSurface) {
+        let WallSurface::Box { min, max, open } = surface;
+        let a = self.point(&format!("{path}.min"), "box wall min", *min);
+        let b = self.point(&format!("{path}.max"), "box wall max", *max);
+        if a && b && !(max.0 > min.0 && max.1 > min.1 && max.2 > min.2) {
+            self.push(
+                path,
+                "max > min",
+                format!("box wall max {} must be greater than min {} on all three axes", pt(*max), pt(*min)),
+            );
+        }
+        for (k, f) in open.iter().enumerate() {
+            if open[..k].contains(f) {
+                self.push(
+                    format!("{path}.open[{k}]"),
+                    "faces listed once",
+                    format!("face {f:?} is listed twice"),
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,141 @@
+//! 3D scenarios (`dimensions: 3`): the vectors, shapes and walls of each dimension, the
+//! mismatch errors with their dotted paths, and the 2D text that stays as it was.
+
+use crate::common::{minimal, single, some_at};
+use terrasph_scenario::{Xyz, fill_solid, load_str, parse_str, to_ron_string, validate};
+
+/// A 0.4 m cube of water in a box tank open at the top.
+const TANK_3D: &str = r#"(
+    version: 1,
+    dimensions: 3,
+    name: "tank3d",
+    resolution: (dx: 0.05),
+    time: (end: 0.1),
+    materials: { "water": Water(density: 1000.0) },
+    bodies: [(material: "water", shape: Box(min: (0.0, 0.0, 0.0), max: (0.4, 0.4, 0.4)))],
+    walls: [(surface: Box(min: (0.0, 0.0, 0.0), max: (0.4, 0.6, 0.4), open: [YMax]))],
+    output: (every: 0.05),
+    probes: [Pressure(name: "p", at: (0.2, 0.1, 0.2))],
+)"#;
+
+fn problems(text: &str) -> Vec<terrasph_scenario::Problem> {
+    match load_str(text, "t.ron", &[]) {
+        Err(terrasph_scenario::ScenarioError::Invalid { problems, .. }) => problems,
+        other => panic!("expected validation problems, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_3d_file_reads_with_its_defaults_lifted_to_three_components() {
+    let s = load_str(TANK_3D, "t.ron", &[]).unwrap();
+    assert_eq!(s.dimensions, 3);
+    assert_eq!(s.gravity, Xyz::new(0.0, -9.81, 0.0), "the default gravity takes a z");
+    assert_eq!(s.bodies[0].velocity, Xyz::new(0.0, 0.0, 0.0));
+    assert_eq!(fill_solid(&s.bodies[0].shape, 0.05).len(), 8 * 8 * 8);
+    // written back and read again: the same scenario, `dimensions` kept
+    let text = to_ron_string(&s);
+    assert!(text.contains("dimensions: 3"), "{text}");
+    assert_eq!(parse_str(&text, "back.ron").unwrap(), s);
+    // overrides reach z by name
+    let s = load_str(TANK_3D, "t.ron", &["gravity.z=-1.0".into(), "probes.0.at.z=0.3".into()]).unwrap();
+    assert_eq!((s.gravity.z, s.probes[0].name()), (Some(-1.0), "p"));
+}
+
+#[test]
+fn a_2d_file_prints_as_before() {
+    // no `dimensions`, no `surface`, no periodic z in the text a 2D run records
+    let text = to_ron_string(&minimal());
+    for absent in ["dimensions", "surface", "z:"] {
+        assert!(!text.contains(absent), "{absent} in {text}");
+    }
+    assert!(text.contains("gravity: (0.0, -9.81)"), "{text}");
+}
+
+#[test]
+fn a_vector_of_the_other_dimension_is_named_by_its_path() {
+    let p = problems(&TANK_3D.replace("at: (0.2, 0.1, 0.2)", "at: (0.2, 0.1)"));
+    assert_eq!(
+        single(&p, "probes[0].at"),
+        "a 3D scene's vectors have 3 components (x, y, z), got (0.2, 0.1)"
+    );
+    let p = problems(&TANK_3D.replace("name: \"tank3d\",", "name: \"tank3d\", gravity: (0.0, -1.0),"));
+    assert_eq!(single(&p, "gravity"), "a 3D scene's vectors have 3 components (x, y, z), got (0, -1)");
+    let mut s = minimal();
+    s.bodies[0].velocity = Xyz::new(1.0, 0.0, 0.0);
+    let p = validate(&s).unwrap_err();
+    assert_eq!(
+        single(&p, "bodies[0].velocity"),
+        "a 2D scene's vectors have 2 components (x, y), got (1, 0, 0)"
+    );
+    let p = problems(&TANK_3D.replace("dimensions: 3", "dimensions: 4"));
+    assert_eq!(single(&p, "dimensions"), "dimensions must be 2 or 3, got 4");
+}
+
+#[test]
+fn shapes_and_walls_of_the_other_dimension_are_refused() {
+    let p = problems(&TANK_3D.replace(
+        "Box(min: (0.0, 0.0, 0.0), max: (0.4, 0.4, 0.4))",
+        "Rectangle(min: (0.0, 0.0), max: (0.4, 0.4))",
+    ));
+    assert_eq!(
+        some_at(&p, "bodies[0].shape"),
+        "Rectangle is a 2D shape; a 3D scene fills Box, Cylinder, Sphere or Extrusion"
+    );
+    let p = problems(&TANK_3D.replace(
+        "(surface: Box(min: (0.0, 0.0, 0.0), max: (0.4, 0.6, 0.4), open: [YMax]))",
+        "(points: [(0.0, 1.0), (0.0, 0.0), (1.0, 0.0)])",
+    ));
+    assert!(some_at(&p, "walls[0].surface").starts_with("a 3D scene's walls give a surface"), "{p:#?}");
+    let mut s = minimal();
+    s.bodies[0].shape = terrasph_scenario::Shape::Sphere { centre: (0.1, 0.1, 0.1), radius: 0.05 };
+    let p = validate(&s).unwrap_err();
+    assert_eq!(
+        some_at(&p, "bodies[0].shape"),
+        "Sphere is a 3D shape; a 2D scene fills Rectangle or Polygon (write dimensions: 3 for a 3D scene)"
+    );
+    // what 3D cannot have yet is named
+    let p = problems(&TANK_3D.replace(
+        "probes: [Pressure(name: \"p\", at: (0.2, 0.1, 0.2))]",
+        "probes: [WaterLevel(name: \"l\", x: 0.2)]",
+    ));
+    assert_eq!(
+        single(&p, "probes[0]"),
+        "WaterLevel probes measure along a vertical line of a 2D scene; a 3D scene cannot have them yet"
+    );
+}
+
+#[test]
+fn solid_rules_and_placement() {
+    let p = problems(&TANK_3D.replace(
+        "Box(min: (0.0, 0.0, 0.0), max: (0.4, 0.4, 0.4))",
+        "Cylinder(base: (0.2, 0.0, 0.2), top: (0.2, 0.0, 0.2), radius: 0.1)",
+    ));
+    assert_eq!(
+        single(&p, "bodies[0].shape.top"),
+        "the cylinder's top (0.2, 0, 0.2) is its base: it has no length"
+    );
+    let p = problems(&TANK_3D.replace(
+        "Box(min: (0.0, 0.0, 0.0), max: (0.4, 0.4, 0.4))",
+        "Sphere(centre: (0.2, 0.2, 0.2), radius: 0.01)",
+    ));
+    assert!(single(&p, "bodies[0].shape").starts_with("body holds no lattice point"), "{p:#?}");
+    let p = problems(&TANK_3D.replace(
+        "Box(min: (0.0, 0.0, 0.0), max: (0.4, 0.4, 0.4))",
+        "Box(min: (0.0, 0.0, 0.0), max: (0.4, 0.4, 0.6))",
+    ));
+    assert!(single(&p, "bodies[0].shape").starts_with("body lies outside the walls"), "{p:#?}");
+    // above the open top is fine: a tank is open against gravity
+    assert!(
+        load_str(
+            &TANK_3D.replace(
+                "Box(min: (0.0, 0.0, 0.0), max: (0.4, 0.4, 0.4))",
+                "Sphere(centre: (0.2, 0.6, 0.2), radius: 0.15)"
+            ),
+            "t.ron",
+            &[]
+        )
+        .is_ok()
+    );
+    let p = problems(&TANK_3D.replace("open: [YMax]", "open: [YMax, YMax]"));
+    assert_eq!(single(&p, "walls[0].surface.open[1]"), "face YMax is listed twice");
+}
