@@ -57,3 +57,5 @@ pub use scene::{
 };
 pub use sets::{ForcesSet, IntegrateSet, SphSet, StressSet};
 pub use simulation::{EndReason, Simulation, Summary};
+/// The vector type a scene is generic over (`DVec2` in 2D, `DVec3` in 3D), from terrasph-core.
+pub use terrasph_core::Vector;

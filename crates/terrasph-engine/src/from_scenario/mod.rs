@@ -1,36 +1,78 @@
-//! Scenario file → [`Scene`] (2D, plane strain).
+//! Scenario file → [`Scene`]: a 2D file (`dimensions: 2`, the default; plane strain) into a
+//! `Scene<DVec2>`, a 3D one into a `Scene<DVec3>`, by one generic conversion.
 //!
-//! Walls: `Particles` walls get `layers` rows of wall particles behind the wall line, on the
-//! side away from the bodies; `Repulsive` walls get a ghost line dx/2 behind the wall line, so
-//! the first row of particles starts r₀ = dx from it (docs/physics.md, Solid boundary).
+//! Walls ([`walls`]): in 2D, `Particles` walls get `layers` rows of wall particles behind the
+//! wall line, on the side away from the bodies, and `Repulsive` walls a ghost line dx/2 behind
+//! it, so the first row of particles starts r₀ = dx from it (docs/physics.md, Solid boundary);
+//! in 3D, a box wall gets the shell of `layers` particles outside its closed faces.
+
+mod walls;
 
 use crate::ground::config::DensityMode;
 use crate::ground::error::BuildError;
 use crate::physics::inflow::{InflowSpec, NozzleSpec, OutletSpec, ReservoirSpec};
-use crate::physics::walls::geometry::{fluid_sides, wall_particles_with_normals};
 use crate::physics::water::ViscosityModel;
-use crate::scene::{
-    MaterialSpec, ParticleSpec, ParticleWallSpec, RepulsiveWallSpec, Scene, SoilSpec, WallMotionSpec,
-    WaterSpec,
-};
+use crate::scene::{MaterialSpec, ParticleSpec, Scene, SoilSpec, WallMotionSpec, WaterSpec};
 use crate::services::probes::{Probe, ProbeKind};
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use terrasph_core::constitutive::{
     DruckerPrager, ElasticParams, MohrCoulomb, YieldCriterion, geostatic as geostatic_stress, k0_default,
 };
-use terrasph_core::{KernelKind, PeriodicAxis, PrescribedMotion};
+use terrasph_core::{KernelKind, PeriodicAxis, PrescribedMotion, Vector};
 use terrasph_scenario as sc;
 
-fn v(p: (f64, f64)) -> DVec2 {
-    DVec2::new(p.0, p.1)
+/// A scenario vector as the scene's (exact: a 2D `(x, y)` is `DVec2::new(x, y)`).
+fn v<V: Vector>(p: sc::Xyz) -> V {
+    V::from3(DVec3::from(p.to_array()))
 }
 
-/// Convert a validated scenario into a scene.
+/// A body shape's bounding box `(min, max)` in 3D coordinates (z = 0 for a 2D shape).
+fn body_bounds(shape: &sc::Shape) -> ([f64; 3], [f64; 3]) {
+    if sc::is_solid(shape) {
+        sc::solid_bounds(shape)
+    } else {
+        let (lo, hi) = sc::shape_bounds(shape);
+        ([lo.0, lo.1, 0.0], [hi.0, hi.1, 0.0])
+    }
+}
+
+/// The axis gravity points down along, when it has no other component (the geostatic
+/// start needs it): `Some(a)` with g_a < 0.
+fn vertical_axis(g: [f64; 3]) -> Option<usize> {
+    let a = (0..3).find(|&a| g[a] < 0.0)?;
+    (0..3).all(|b| b == a || g[b] == 0.0).then_some(a)
+}
+
+/// Convert a validated 2D scenario (`dimensions: 2`) into a scene.
+///
+/// # Errors
+/// [`BuildError::Dimension`] for a 3D file (use [`scene3_from_scenario`]), and the build
+/// errors of the conversion (memory, materials, probes' walls, inflows).
 pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError> {
+    scene_of(s)
+}
+
+/// Convert a validated 3D scenario (`dimensions: 3`) into a scene.
+///
+/// # Errors
+/// As [`scene_from_scenario`], [`BuildError::Dimension`] for a 2D file.
+pub fn scene3_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec3>, BuildError> {
+    scene_of(s)
+}
+
+/// Convert a validated scenario into a scene of its dimension, `V` (`DVec2` for a 2D file,
+/// `DVec3` for a 3D one).
+///
+/// # Errors
+/// As [`scene_from_scenario`].
+pub fn scene_of<V: Vector>(s: &sc::Scenario) -> Result<Scene<V>, BuildError> {
+    if usize::from(s.dimensions) != V::DIM {
+        return Err(BuildError::Dimension { file: s.dimensions, scene: V::DIM });
+    }
     let dx = s.resolution.dx;
     // Memory before any allocation (the particle count itself is capped by validation).
     crate::limits::check_memory(crate::limits::estimated_particles(s), crate::limits::available_memory())?;
-    let mut scene = Scene::<DVec2>::new(&s.name, dx);
+    let mut scene = Scene::<V>::new(&s.name, dx);
     scene.h_over_dx = s.resolution.h_over_dx;
     scene.kernel = match s.numerics.kernel {
         sc::KernelKind::CubicSpline => KernelKind::CubicSpline,
@@ -56,7 +98,7 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
     scene.periodic = [
         s.periodic.x.map(|(min, max)| PeriodicAxis { min, max }),
         s.periodic.y.map(|(min, max)| PeriodicAxis { min, max }),
-        None,
+        s.periodic.z.map(|(min, max)| PeriodicAxis { min, max }),
     ];
     // Materials, in the file's (sorted) order.
     let mut index = std::collections::BTreeMap::new();
@@ -124,33 +166,42 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
         sc::Material::Water(w) => Some(w.density),
         sc::Material::Soil(_) => None,
     });
-    let water_boxes: Vec<((f64, f64), (f64, f64))> = s
+    let water_boxes: Vec<([f64; 3], [f64; 3])> = s
         .bodies
         .iter()
         .filter(|b| matches!(s.materials.get(&b.material), Some(sc::Material::Water(_))))
-        .map(|b| sc::shape_bounds(&b.shape))
+        .map(|b| body_bounds(&b.shape))
         .collect();
     if let (Some(cell), Some(rho_w)) = (&s.seepage_cell, rho_water) {
         // ∇p̄ = ρ_w g − γ_w i (schema: SeepageCell)
         let gamma_w = rho_w * terrasph_core::seepage::STANDARD_GRAVITY;
-        scene.seepage.imposed_gradient = v(s.gravity) * rho_w - v(cell.hydraulic_gradient) * gamma_w;
+        scene.seepage.imposed_gradient =
+            v::<V>(s.gravity) * rho_w - v::<V>(cell.hydraulic_gradient) * gamma_w;
     }
     // Bodies.
     let up = crate::ground::config::up_axis(scene.gravity);
     for (b, body) in s.bodies.iter().enumerate() {
         let m = *index.get(&body.material).ok_or(BuildError::BodyMaterial(b))?;
-        let (lo, hi) = sc::shape_bounds(&body.shape);
-        let top = [(lo.0, lo.1), (hi.0, lo.1), (lo.0, hi.1), (hi.0, hi.1)]
-            .into_iter()
-            .map(|c| v(c).dot(up))
+        let (lo, hi) = body_bounds(&body.shape);
+        // the highest corner of the bounding box along "up" (z: 2D corners only in 2D)
+        let top = (0..1usize << V::DIM)
+            .map(|c| {
+                let corner: [f64; 3] = std::array::from_fn(|a| if c & (1 << a) != 0 { hi[a] } else { lo[a] });
+                V::from3(DVec3::from(corner)).dot(up)
+            })
             .fold(f64::NEG_INFINITY, f64::max);
         let top = match &body.shape {
-            sc::Shape::Polygon { points } => {
-                points.iter().map(|&p| v(p).dot(up)).fold(f64::NEG_INFINITY, f64::max)
-            }
-            sc::Shape::Rectangle { .. } => top,
+            sc::Shape::Polygon { points } => points
+                .iter()
+                .map(|&p| V::from3(DVec3::new(p.0, p.1, 0.0)).dot(up))
+                .fold(f64::NEG_INFINITY, f64::max),
+            _ => top,
         };
-        let points = sc::fill_shape(&body.shape, dx);
+        let points: Vec<[f64; 3]> = if sc::is_solid(&body.shape) {
+            sc::fill_solid(&body.shape, dx)
+        } else {
+            sc::fill_shape(&body.shape, dx).into_iter().map(|(x, y)| [x, y, 0.0]).collect()
+        };
         if body.held {
             let first = scene.particles.len();
             scene.seepage.held.extend(first..first + points.len());
@@ -160,54 +211,70 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
         match &scene.materials[m].1 {
             MaterialSpec::Soil(soil) => {
                 // Geostatic start (docs/physics.md): σ_v from the weight of the soil above each
-                // particle, in its own column; σ_h = σ_zz = K₀ σ_v. Needs gravity along −y.
-                let geostatic = body.hydrostatic && s.gravity.0 == 0.0 && s.gravity.1 < 0.0;
-                let col = |x: f64| (x / dx).floor() as i64;
+                // particle, in its own column; σ_h = σ_zz = K₀ σ_v. Needs gravity along one
+                // axis, −y in 2D (−y or −z in 3D): `vert` is that axis, the columns are dx wide
+                // across the others.
+                let gravity = s.gravity.to_array();
+                let vertical = vertical_axis(gravity);
+                let geostatic = body.hydrostatic && vertical.is_some();
+                let vert = vertical.unwrap_or(1);
+                let across: Vec<usize> = (0..V::DIM).filter(|&a| a != vert).collect();
+                let col = |p: &[f64; 3]| -> [i64; 2] {
+                    let mut key = [0i64; 2];
+                    for (k, &a) in across.iter().enumerate() {
+                        key[k] = (p[a] / dx).floor() as i64;
+                    }
+                    key
+                };
                 let mut tops = std::collections::HashMap::new();
                 for p in &points {
-                    let t = tops.entry(col(p.0)).or_insert(f64::NEG_INFINITY);
-                    *t = f64::max(*t, p.1 + 0.5 * dx);
+                    let t = tops.entry(col(p)).or_insert(f64::NEG_INFINITY);
+                    *t = f64::max(*t, p[vert] + 0.5 * dx);
                 }
                 // Effective stress: the (partial) bulk weight above the water table, the buoyant
                 // weight (1 − n)(ρ_s − ρ_w) g below it (seepage soil under a water body).
-                let g = -s.gravity.1;
+                let g = -gravity[vert];
+                // a water box stands over the column of p when it spans p across the vertical
+                let over = |lo: &[f64; 3], hi: &[f64; 3], p: &[f64; 3]| {
+                    across.iter().all(|&a| lo[a] <= p[a] && p[a] <= hi[a])
+                };
                 let weight = bulk * g;
                 let buoyant = match (seepage, rho_water) {
                     (Some(sp), Some(rho_w)) => sp.buoyant_unit_weight(soil.density, rho_w, g),
                     _ => weight,
                 };
-                let water_level = |x: f64| {
+                let water_level = |p: &[f64; 3]| {
                     water_boxes
                         .iter()
-                        .filter(|(lo, hi)| lo.0 <= x && x <= hi.0)
-                        .map(|(_, hi)| hi.1)
+                        .filter(|(lo, hi)| over(lo, hi, p))
+                        .map(|(_, hi)| hi[vert])
                         .fold(f64::NEG_INFINITY, f64::max)
                 };
                 // An impermeable soil (no seepage) under a water body carries the water's
                 // pressure ρ_w g H_w as a total stress at its surface (the interface,
                 // docs/physics.md): its start adds it isotropically, which is in equilibrium.
-                let water_load = |x: f64, top: f64| match (seepage, rho_water) {
+                let water_load = |p: &[f64; 3], top: f64| match (seepage, rho_water) {
                     (None, Some(rho_w)) => {
                         let above = water_boxes
                             .iter()
-                            .filter(|(lo, hi)| lo.0 <= x && x <= hi.0 && lo.1 >= top - 0.5 * dx)
-                            .map(|(_, hi)| hi.1 - top)
+                            .filter(|(lo, hi)| over(lo, hi, p) && lo[vert] >= top - 0.5 * dx)
+                            .map(|(_, hi)| hi[vert] - top)
                             .fold(0.0, f64::max);
                         rho_w * g * above
                     }
                     _ => 0.0,
                 };
                 for p in &points {
-                    let top = tops[&col(p.0)];
-                    let table = water_level(p.0).min(top);
-                    let sigma_v = weight * (top - table.max(p.1)) + buoyant * (table - p.1).max(0.0);
-                    let load = water_load(p.0, top);
+                    let top = tops[&col(p)];
+                    let table = water_level(p).min(top);
+                    let sigma_v = weight * (top - table.max(p[vert])) + buoyant * (table - p[vert]).max(0.0);
+                    let load = water_load(p, top);
                     let stress = geostatic.then(|| {
                         geostatic_stress(sigma_v, soil.k0) - terrasph_core::SymTensor::isotropic(load)
                     });
                     scene.particles.push(ParticleSpec {
                         material: m,
-                        x: v(*p),
+                        x: V::from3(DVec3::from(*p)),
                         v: v(body.velocity),
                         surface: None,
                         stress,
@@ -220,7 +287,7 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
                 for p in points {
                     scene.particles.push(ParticleSpec {
                         material: m,
-                        x: v(p),
+                        x: V::from3(DVec3::from(p)),
                         v: v(body.velocity),
                         surface,
                         stress: None,
@@ -230,47 +297,7 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
         }
     }
     // Walls: particle walls first, then repulsive ones (the order wall-force probes index).
-    let has_soil = s.materials.values().any(|m| matches!(m, sc::Material::Soil(_)));
-    let body_points: Vec<DVec2> = scene.particles.iter().map(|p| p.x).collect();
-    let mut wall_index = std::collections::HashMap::new();
-    let mut repulsive = Vec::new();
-    for (w, wall) in s.walls.iter().enumerate() {
-        let poly: Vec<DVec2> = wall.points.iter().map(|&p| v(p)).collect();
-        let name = if wall.name.is_empty() { format!("wall{w}") } else { wall.name.clone() };
-        match wall.model {
-            sc::WallModel::Particles { layers, no_slip } => {
-                let sides = fluid_sides(&poly, &body_points, (layers as f64 + 2.0) * dx);
-                wall_index.insert(name.clone(), scene.particle_walls.len());
-                let laid = wall_particles_with_normals(&poly, &sides, dx, layers);
-                scene.particle_walls.push(ParticleWallSpec {
-                    name,
-                    points: laid.iter().map(|p| p.0).collect(),
-                    normals: laid.iter().map(|p| (p.1, p.2)).collect(),
-                    // the friction cap is for soil contact; water keeps its viscous shear
-                    friction_angle: has_soil.then(|| wall.friction_angle.to_radians()),
-                    no_slip,
-                });
-            }
-            sc::WallModel::Repulsive { strength } => {
-                let sides = fluid_sides(&poly, &body_points, 2.0 * dx);
-                let segments = poly
-                    .windows(2)
-                    .zip(&sides)
-                    .map(|(p, side)| {
-                        let t = (p[1] - p[0]).normalize();
-                        let n_fluid = DVec2::new(-t.y, t.x) * *side;
-                        (p[0] - n_fluid * (0.5 * dx), p[1] - n_fluid * (0.5 * dx))
-                    })
-                    .collect();
-                repulsive.push((name, RepulsiveWallSpec { name: String::new(), segments, strength }));
-            }
-        }
-    }
-    for (name, mut spec) in repulsive {
-        wall_index.insert(name.clone(), scene.particle_walls.len() + scene.repulsive_walls.len());
-        spec.name = name;
-        scene.repulsive_walls.push(spec);
-    }
+    let wall_index = walls::lay_walls(s, &mut scene);
     // Inflows and outlets.
     for (i, inflow) in s.inflows.iter().enumerate() {
         let (sc::Inflow::Nozzle { material, .. } | sc::Inflow::Reservoir { material, .. }) = inflow;
@@ -306,13 +333,13 @@ pub fn scene_from_scenario(s: &sc::Scenario) -> Result<Scene<DVec2>, BuildError>
     // Moving walls, by the index the probes use.
     for (w, wall) in s.walls.iter().enumerate() {
         let Some(motion) = &wall.motion else { continue };
-        let name = if wall.name.is_empty() { format!("wall{w}") } else { wall.name.clone() };
+        let name = walls::wall_name(w, wall);
         let motion = match motion {
             sc::WallMotion::Translate { velocity, start, stop } => {
                 PrescribedMotion::Translate { velocity: v(*velocity), start: *start, stop: *stop }
             }
             sc::WallMotion::Path { points } => {
-                PrescribedMotion::Path { points: points.iter().map(|&(t, d)| (t, v(d))).collect() }
+                PrescribedMotion::Path { points: points.iter().map(|&(t, d)| (t, v::<V>(d))).collect() }
             }
         };
         scene.wall_motions.push(WallMotionSpec { wall: wall_index[&name], motion });

@@ -125,6 +125,17 @@ pub enum BuildError {
         /// The material.
         material: String,
     },
+    /// A scenario file converted into a scene of the other dimension.
+    #[error(
+        "the scenario is {file}D (dimensions: {file}) but is built as a {scene}D scene; \
+         scene_from_scenario builds 2D files, scene3_from_scenario 3D ones"
+    )]
+    Dimension {
+        /// The file's `dimensions`.
+        file: u8,
+        /// The scene's dimension.
+        scene: usize,
+    },
     /// A nozzle or reservoir in 3D.
     #[error("{kind} '{name}': {kind}s are 2D only")]
     InflowNot2D {

@@ -6,8 +6,10 @@
 //! - [`repulsive`]: the paper's line of repulsive ghost particles (Bui et al. 2007, Eq. 43).
 //!   Free slip.
 //! - [`motion`]: walls of either model moved by a prescribed motion (a gate, a piston).
+//! - [`box_shell`]: the particles of a 3D box wall, by voxels.
 //! - [`checks`]: the watchdog's check that no particle went through a wall.
 
+pub mod box_shell;
 pub mod checks;
 pub mod geometry;
 pub mod motion;

@@ -1,0 +1,90 @@
+//! A scenario's walls laid as the scene's wall particles and repulsive lines: 2D polylines,
+//! 3D box walls.
+
+use crate::physics::walls::box_shell::box_wall_particles;
+use crate::physics::walls::geometry::{fluid_sides, wall_particles_with_normals};
+use crate::scene::{ParticleWallSpec, RepulsiveWallSpec, Scene};
+use glam::{DVec2, DVec3};
+use std::collections::HashMap;
+use terrasph_core::Vector;
+use terrasph_scenario as sc;
+
+fn lift<V: Vector>(p: DVec2) -> V {
+    V::from3(p.extend(0.0))
+}
+
+/// The wall's name for probes: its own, or `wall{index}`.
+pub(super) fn wall_name(w: usize, wall: &sc::Wall) -> String {
+    if wall.name.is_empty() { format!("wall{w}") } else { wall.name.clone() }
+}
+
+/// Lays every wall of `s` into `scene` (particle walls first, then repulsive ones, in file
+/// order) and returns each wall's index by name (the index wall-force probes and wall motions
+/// use).
+pub(super) fn lay_walls<V: Vector>(s: &sc::Scenario, scene: &mut Scene<V>) -> HashMap<String, usize> {
+    let dx = s.resolution.dx;
+    let has_soil = s.materials.values().any(|m| matches!(m, sc::Material::Soil(_)));
+    let body_points: Vec<DVec2> = scene.particles.iter().map(|p| p.x.to3().truncate()).collect();
+    let mut wall_index = HashMap::new();
+    let mut repulsive = Vec::new();
+    for (w, wall) in s.walls.iter().enumerate() {
+        let name = wall_name(w, wall);
+        // the friction cap is for soil contact; water keeps its viscous shear
+        let friction_angle = has_soil.then(|| wall.friction_angle.to_radians());
+        if let Some(sc::WallSurface::Box { min, max, open }) = &wall.surface {
+            let sc::WallModel::Particles { layers, no_slip } = wall.model else {
+                continue; // refused by validation: 3D walls are particle walls
+            };
+            let mut faces = [(false, false); 3];
+            for f in open {
+                let (a, high) = f.axis_and_side();
+                if high { faces[a].1 = true } else { faces[a].0 = true }
+            }
+            let (lo, hi) = (DVec3::new(min.0, min.1, min.2), DVec3::new(max.0, max.1, max.2));
+            let laid = box_wall_particles(lo, hi, faces, dx, layers);
+            wall_index.insert(name.clone(), scene.particle_walls.len());
+            scene.particle_walls.push(ParticleWallSpec {
+                name,
+                points: laid.iter().map(|p| V::from3(p.0)).collect(),
+                normals: laid.iter().map(|p| (V::from3(p.1), p.2)).collect(),
+                friction_angle,
+                no_slip,
+            });
+            continue;
+        }
+        let poly: Vec<DVec2> = wall.points.iter().map(|&(x, y)| DVec2::new(x, y)).collect();
+        match wall.model {
+            sc::WallModel::Particles { layers, no_slip } => {
+                let sides = fluid_sides(&poly, &body_points, (layers as f64 + 2.0) * dx);
+                wall_index.insert(name.clone(), scene.particle_walls.len());
+                let laid = wall_particles_with_normals(&poly, &sides, dx, layers);
+                scene.particle_walls.push(ParticleWallSpec {
+                    name,
+                    points: laid.iter().map(|p| lift(p.0)).collect(),
+                    normals: laid.iter().map(|p| (lift(p.1), p.2)).collect(),
+                    friction_angle,
+                    no_slip,
+                });
+            }
+            sc::WallModel::Repulsive { strength } => {
+                let sides = fluid_sides(&poly, &body_points, 2.0 * dx);
+                let segments = poly
+                    .windows(2)
+                    .zip(&sides)
+                    .map(|(p, side)| {
+                        let t = (p[1] - p[0]).normalize();
+                        let n_fluid = DVec2::new(-t.y, t.x) * *side;
+                        (lift(p[0] - n_fluid * (0.5 * dx)), lift(p[1] - n_fluid * (0.5 * dx)))
+                    })
+                    .collect();
+                repulsive.push((name, RepulsiveWallSpec { name: String::new(), segments, strength }));
+            }
+        }
+    }
+    for (name, mut spec) in repulsive {
+        wall_index.insert(name.clone(), scene.particle_walls.len() + scene.repulsive_walls.len());
+        spec.name = name;
+        scene.repulsive_walls.push(spec);
+    }
+    wall_index
+}
