@@ -87,7 +87,7 @@ fn body(names: Vec<&'static str>) -> impl Strategy<Value = Body> {
         |(material, shape, velocity, hydrostatic, held)| Body {
             material: material.into(),
             shape,
-            velocity,
+            velocity: velocity.into(),
             hydrostatic,
             held: held == 0,
         },
@@ -111,6 +111,7 @@ fn wall() -> impl Strategy<Value = Wall> {
                 },
                 friction_angle: 0.0,
                 motion: None,
+                surface: None,
             }
         },
     )
@@ -154,7 +155,8 @@ fn scenario() -> impl Strategy<Value = Scenario> {
                     version: 1,
                     name: "generated".into(),
                     description: String::new(),
-                    gravity: (0.0, -9.81),
+                    dimensions: 2,
+                    gravity: (0.0, -9.81).into(),
                     resolution: Resolution { dx, h_over_dx },
                     time: Time { end: 1.0, cfl: 0.25, dt_max: None, dt_fixed, max_steps: Some(5) },
                     numerics: Numerics {
@@ -167,8 +169,8 @@ fn scenario() -> impl Strategy<Value = Scenario> {
                     materials,
                     bodies,
                     walls,
-                    periodic: Periodic { x: periodic.then_some((0.0, 1.0)), y: None },
-                    domain: Some(Domain { min: (-0.2, -0.2), max: (1.2, 1.5) }),
+                    periodic: Periodic { x: periodic.then_some((0.0, 1.0)), y: None, z: None },
+                    domain: Some(Domain { min: (-0.2, -0.2).into(), max: (1.2, 1.5).into() }),
                     output: Output { every: 0.1, vtu: true, csv: true, probe_every: None },
                     probes: Vec::new(),
                     seepage_cell: None,

@@ -21,4 +21,5 @@ mod poiseuille;
 mod presets;
 mod seepage;
 mod soil;
+mod three_d;
 mod watchdog;

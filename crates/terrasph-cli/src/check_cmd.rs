@@ -6,9 +6,9 @@ use std::io::Write as _;
 use std::path::Path;
 
 use anyhow::Context as _;
-use glam::DVec2;
-use terrasph_engine::Simulation;
-use terrasph_engine::from_scenario::scene_from_scenario;
+use glam::{DVec2, DVec3};
+use terrasph_engine::from_scenario::scene_of;
+use terrasph_engine::{Scene, SceneDimension, Simulation};
 use terrasph_scenario::Scenario;
 
 use crate::cli::{CheckArgs, ScenarioArgs};
@@ -20,16 +20,56 @@ pub fn load_scenario(args: &ScenarioArgs) -> Result<Scenario, CliError> {
     terrasph_scenario::load(&args.scenario, &args.overrides()).map_err(CliError::bad_input)
 }
 
-/// Converts the scenario into a scene and builds the simulation; catches
-/// what only the engine sees. The plugin sections known here: `heat` (terrasph-heat).
-/// Errors read `<file>: <message>`.
-pub fn build_simulation(path: &Path, scenario: &Scenario) -> Result<Simulation<DVec2>, CliError> {
+/// A scene dimension the command line runs: 2D (`DVec2`) or 3D (`DVec3`), with what differs
+/// between them here (the plugin sections are read in 2D only).
+pub trait CliDimension: SceneDimension {
+    /// Reads the scenario's plugin sections into the scene. The ones known here: `heat`
+    /// (terrasph-heat), 2D only (a 3D file with a section is refused by validation).
+    fn apply_sections(scenario: &Scenario, scene: &mut Scene<Self>) -> anyhow::Result<()>;
+}
+
+impl CliDimension for DVec2 {
+    fn apply_sections(scenario: &Scenario, scene: &mut Scene<DVec2>) -> anyhow::Result<()> {
+        let sections = terrasph_heat::register(terrasph_engine::plugin_sections::PluginSections::default());
+        Ok(sections.apply(scenario, scene)?)
+    }
+}
+
+impl CliDimension for DVec3 {
+    fn apply_sections(scenario: &Scenario, _: &mut Scene<DVec3>) -> anyhow::Result<()> {
+        match scenario.plugins.keys().next() {
+            Some(name) => anyhow::bail!("plugins.{name}: plugin sections are read in 2D scenes only for now"),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Calls `$body` with `$V` the vector type of the scenario's dimension (`DVec3` for
+/// `dimensions: 3`, else `DVec2`).
+#[macro_export]
+macro_rules! with_dimension {
+    ($scenario:expr, $V:ident => $body:expr) => {
+        if $scenario.dimensions == 3 {
+            type $V = glam::DVec3;
+            $body
+        } else {
+            type $V = glam::DVec2;
+            $body
+        }
+    };
+}
+
+/// Converts the scenario into a scene of its dimension `V` and builds the simulation;
+/// catches what only the engine sees. Errors read `<file>: <message>`.
+pub fn build_simulation<V: CliDimension>(
+    path: &Path,
+    scenario: &Scenario,
+) -> Result<Simulation<V>, CliError> {
     let file = || path.display().to_string();
-    let sections = terrasph_heat::register(terrasph_engine::plugin_sections::PluginSections::default());
-    scene_from_scenario(scenario)
+    scene_of::<V>(scenario)
         .map_err(anyhow::Error::from)
         .and_then(|mut scene| {
-            sections.apply(scenario, &mut scene)?;
+            V::apply_sections(scenario, &mut scene)?;
             Ok(scene)
         })
         .and_then(|scene| scene.build().map_err(anyhow::Error::from))
@@ -38,13 +78,19 @@ pub fn build_simulation(path: &Path, scenario: &Scenario) -> Result<Simulation<D
 }
 
 /// Runs `terrasph check`: prints
-/// `<file>: ok (N particles, h = ... m, c0 = ... m/s for water)` on stdout.
+/// `<file>: ok (N particles, h = ... m, c0 = ... m/s for water)` on stdout (`3D, N
+/// particles` for a 3D scene).
 pub fn check(args: &CheckArgs) -> Result<(), CliError> {
     let scenario = load_scenario(&args.scenario)?;
-    let sim = build_simulation(&args.scenario.scenario, &scenario)?;
+    with_dimension!(scenario, V => check_in::<V>(args, &scenario))
+}
+
+fn check_in<V: CliDimension>(args: &CheckArgs, scenario: &Scenario) -> Result<(), CliError> {
+    let sim = build_simulation::<V>(&args.scenario.scenario, scenario)?;
     let mut line = format!(
-        "{}: ok ({} particles, h = {} m",
+        "{}: ok ({}{} particles, h = {} m",
         args.scenario.scenario.display(),
+        if V::DIM == 3 { "3D, " } else { "" },
         sim.particle_count(),
         format_sig(scenario.smoothing_length())
     );

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use glam::DVec2;
+use terrasph_engine::Vector;
 use terrasph_engine::{CheckpointDir, EndReason, SimClock, SimError, Simulation};
 
 /// Set by the Ctrl-C handler; read at every step boundary.
@@ -70,7 +70,7 @@ pub enum DriveError {
     Checkpoint(terrasph_io::OutputError),
 }
 
-fn write_checkpoint(sim: &mut Simulation<DVec2>, c: &Checkpoints) -> Result<PathBuf, DriveError> {
+fn write_checkpoint<V: Vector>(sim: &mut Simulation<V>, c: &Checkpoints) -> Result<PathBuf, DriveError> {
     let mut ckpt = sim.checkpoint(c.scene_tag)?;
     ckpt.checkpoint_every = Some(c.every).filter(|e| e.is_finite());
     let path = c.dir.write(&ckpt).map_err(DriveError::Checkpoint)?;
@@ -81,8 +81,8 @@ fn write_checkpoint(sim: &mut Simulation<DVec2>, c: &Checkpoints) -> Result<Path
 /// Steps `sim` until it finishes, fails or is interrupted; `on_step` sees the clock after
 /// every step. On a failure the state at failure is written as a last frame (frames
 /// already written stay as they are).
-pub fn drive(
-    sim: &mut Simulation<DVec2>,
+pub fn drive<V: Vector>(
+    sim: &mut Simulation<V>,
     mut checkpoints: Option<Checkpoints>,
     mut on_step: impl FnMut(&SimClock),
 ) -> Result<Outcome, DriveError> {

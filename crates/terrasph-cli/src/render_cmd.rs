@@ -4,7 +4,6 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use glam::DVec2;
 use terrasph_engine::Simulation;
 use terrasph_render::render as draw;
 use terrasph_render::{ColourBy, GifWriter, RenderOptions, read_frame_csv, write_png};
@@ -31,8 +30,8 @@ fn create_png_dir(dir: &Path) -> Result<PathBuf, CliError> {
 
 /// Make the run draw every frame it writes into `dir/png/`. The view is fixed by the first
 /// frame (the scene's bounding box with its walls); field colours use each frame's range.
-pub fn attach_png_sink(
-    sim: &mut Simulation<DVec2>,
+pub fn attach_png_sink<V: terrasph_engine::Vector>(
+    sim: &mut Simulation<V>,
     dir: &Path,
     field: &str,
     dx: f64,

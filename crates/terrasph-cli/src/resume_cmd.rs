@@ -8,7 +8,7 @@ use terrasph_engine::checkpoint::RestoreError;
 use terrasph_engine::checkpoint::fnv1a;
 use terrasph_engine::{CheckpointDir, CheckpointError};
 
-use crate::check_cmd::build_simulation;
+use crate::check_cmd::{CliDimension, build_simulation};
 use crate::cli::{RunArgs, Verbosity};
 use crate::drive::Checkpoints;
 use crate::error::CliError;
@@ -22,12 +22,24 @@ pub fn resume(args: &RunArgs, dir: &Path, verbosity: Verbosity) -> Result<(), Cl
         .with_context(|| format!("cannot resume: {} is not the output folder of a run", dir.display()))
         .map_err(CliError::bad_input)?;
     let scenario = terrasph_scenario::load(&scenario_path, &[]).map_err(CliError::bad_input)?;
+    crate::with_dimension!(scenario, V => resume_in::<V>(args, dir, &scenario, &text, verbosity))
+}
+
+/// `--resume` of a run of dimension `V`.
+fn resume_in<V: CliDimension>(
+    args: &RunArgs,
+    dir: &Path,
+    scenario: &terrasph_scenario::Scenario,
+    text: &[u8],
+    verbosity: Verbosity,
+) -> Result<(), CliError> {
+    let scenario_path = dir.join("scenario.ron");
     let threads = configure_threads(args.threads);
-    let mut sim = build_simulation(&scenario_path, &scenario)?;
+    let mut sim = build_simulation::<V>(&scenario_path, scenario)?;
     let checkpoints = CheckpointDir::new(dir);
     let path = checkpoints.newest().map_err(CliError::bad_input)?;
     let ckpt = CheckpointDir::load(&path).map_err(CliError::bad_input)?;
-    let tag = fnv1a(&text);
+    let tag = fnv1a(text);
     if ckpt.scene_tag != tag {
         return Err(CliError::bad_input(CheckpointError::Mismatch {
             path,
@@ -36,10 +48,10 @@ pub fn resume(args: &RunArgs, dir: &Path, verbosity: Verbosity) -> Result<(), Cl
     }
     sim.restore(&ckpt)
         .map_err(|reason| CliError::bad_input(CheckpointError::Mismatch { path: path.clone(), reason }))?;
-    sim.resume_output(dir, output_formats(&scenario), output_plan(&scenario), &ckpt)
+    sim.resume_output(dir, output_formats(scenario), output_plan(scenario), &ckpt)
         .context("cannot reopen the output folder")
         .map_err(CliError::bad_input)?;
-    log_setup(&scenario_path, &scenario, &sim, threads, dir);
+    log_setup(&scenario_path, scenario, &sim, threads, dir);
     tracing::info!("resuming from {} at step {}, t = {} s", path.display(), ckpt.clock.step, ckpt.clock.time);
     let every = args.checkpoint_every.or(ckpt.checkpoint_every);
     let plan = every.map(|e| Checkpoints::new(dir, e, tag, ckpt.clock.time));

@@ -6,12 +6,12 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
-use glam::DVec2;
+use terrasph_engine::Vector;
 use terrasph_engine::{EndReason, OutputPlan, Simulation, Summary};
 use terrasph_io::{Formats, OutputDir};
 use terrasph_scenario::Scenario;
 
-use crate::check_cmd::{build_simulation, format_sig, load_scenario};
+use crate::check_cmd::{CliDimension, build_simulation, format_sig, load_scenario};
 use crate::cli::{RunArgs, Verbosity};
 use crate::error::CliError;
 use crate::progress::{Mode, Progress, format_duration};
@@ -25,10 +25,20 @@ pub fn run(args: &RunArgs, verbosity: Verbosity) -> Result<(), CliError> {
     let Some(scenario_args) = args.scenario_args() else {
         return Err(CliError::bad_input(anyhow::anyhow!("no scenario file given")));
     };
-    let path = &scenario_args.scenario;
     let scenario = load_scenario(&scenario_args)?;
+    crate::with_dimension!(scenario, V => run_in::<V>(args, &scenario_args.scenario, &scenario, verbosity))
+}
+
+/// `terrasph run` of a scenario of dimension `V`.
+fn run_in<V: CliDimension>(
+    args: &RunArgs,
+    path: &Path,
+    scenario: &Scenario,
+    verbosity: Verbosity,
+) -> Result<(), CliError> {
+    let scenario = scenario.clone();
     let threads = configure_threads(args.threads);
-    let mut sim = build_simulation(path, &scenario)?;
+    let mut sim = build_simulation::<V>(path, &scenario)?;
     let dir = args.out.clone().unwrap_or_else(|| default_out_dir(&scenario.name));
     let (output, scene_tag) = prepare_output(&dir, &scenario)?;
     log_setup(path, &scenario, &sim, threads, &dir);
@@ -50,8 +60,8 @@ pub(crate) fn output_plan(scenario: &Scenario) -> OutputPlan {
 
 /// Steps `sim` to its end (with checkpoints and Ctrl-C handling), then writes
 /// `summary.json` and prints the summary. Shared by a fresh run and `--resume`.
-pub(crate) fn drive_and_report(
-    sim: &mut Simulation<DVec2>,
+pub(crate) fn drive_and_report<V: Vector>(
+    sim: &mut Simulation<V>,
     dir: &Path,
     checkpoints: Option<crate::drive::Checkpoints>,
     verbosity: Verbosity,
@@ -142,17 +152,18 @@ pub fn default_out_dir(name: &str) -> PathBuf {
 
 /// Logs what the run is about to do: particles, resolution, plugins and the
 /// material parameters actually used.
-pub(crate) fn log_setup(
+pub(crate) fn log_setup<V: Vector>(
     path: &Path,
     scenario: &Scenario,
-    sim: &Simulation<DVec2>,
+    sim: &Simulation<V>,
     threads: usize,
     dir: &Path,
 ) {
     tracing::info!("scenario {} ({})", path.display(), scenario.name);
     tracing::info!(
-        "{} particles, dx = {} m, h = {} m, end time {} s, {threads} thread(s)",
+        "{} particles ({}D), dx = {} m, h = {} m, end time {} s, {threads} thread(s)",
         sim.particle_count(),
+        V::DIM,
         format_sig(scenario.resolution.dx),
         format_sig(scenario.smoothing_length()),
         sim.end_time

@@ -4,12 +4,14 @@
 //! band one spacing thick with z ≥ 2h (z measured down from the fill height H), the largest
 //! speed must stay below 1 % of √(gH), the spread of the top particles of the columns below
 //! 0.5 dx, and no particle may cross a wall. The measuring functions here are shared with the
-//! coarse variant, `tests/it/hydrostatic.rs`.
+//! coarse variant, `tests/it/hydrostatic.rs`, and, generic over the dimension, with the 3D
+//! still water (`still_water_3d.ron`, `tests/it/three_d.rs`), measured the same way with the
+//! columns dx × dx wide.
 
 use std::path::Path;
 
-use glam::DVec2;
 use serde::Serialize;
+use terrasph_engine::Vector;
 use terrasph_engine::simulation::ParticleState;
 use terrasph_engine::{SimConfig, Simulation};
 
@@ -17,8 +19,8 @@ use crate::report::{CaseReport, Check, Verdict};
 use crate::svg::{LegendAt, Marker, PALETTE, Plot};
 use crate::{Case, Event, RunSpec, ValidationError, sig};
 
-/// The tank of case 1: water `fill_height` deep between walls at x = 0 and x = `width`, on a
-/// floor at y = 0.
+/// The tank of case 1: water `fill_height` deep between walls at x = 0 and x = `width` (and,
+/// in 3D, z = 0 and z = `breadth`), on a floor at y = 0.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Tank {
     /// Inner width \[m\].
@@ -29,11 +31,17 @@ pub struct Tank {
     pub rho0: f64,
     /// Gravity g \[m/s²\].
     pub g: f64,
+    /// Inner breadth along z \[m\] of a 3D tank; None in 2D.
+    pub breadth: Option<f64>,
 }
 
 impl Tank {
     /// The tank of `docs/validation-plan.md` case 1 and `hydrostatic.ron`: 1 m wide, 1 m deep.
-    pub const CASE_1: Tank = Tank { width: 1.0, fill_height: 1.0, rho0: 1000.0, g: 9.81 };
+    pub const CASE_1: Tank = Tank { width: 1.0, fill_height: 1.0, rho0: 1000.0, g: 9.81, breadth: None };
+
+    /// The 3D tank of `still_water_3d.ron`: a 0.4 m cube of water.
+    pub const CASE_1_3D: Tank =
+        Tank { width: 0.4, fill_height: 0.4, rho0: 1000.0, g: 9.81, breadth: Some(0.4) };
 
     /// ρ₀ g H \[Pa\].
     pub fn base_pressure(&self) -> f64 {
@@ -68,18 +76,19 @@ pub struct Band {
 pub struct Measures {
     /// Largest water speed \[m/s\].
     pub max_speed: f64,
-    /// Position of the fastest water particle \[m\].
-    pub fastest_at: [f64; 2],
+    /// Position of the fastest water particle \[m\] (2 or 3 components).
+    pub fastest_at: Vec<f64>,
     /// Root mean square water speed \[m/s\].
     pub rms_speed: f64,
     /// Largest |p̄ − ρ₀ g z| over the judged bands, as a fraction of ρ₀ g H \[-\].
     pub band_error: f64,
     /// Depth of the band with the largest error \[m\].
     pub band_error_z: f64,
-    /// Largest minus smallest height of the top particle of each column one dx wide \[m\].
+    /// Largest minus smallest height of the top particle of each column one dx wide (dx × dx
+    /// in 3D) \[m\].
     pub surface_spread: f64,
     /// Water particles outside the tank (id, position \[m\]).
-    pub through_walls: Vec<(u64, [f64; 2])>,
+    pub through_walls: Vec<(u64, Vec<f64>)>,
     /// Every band from the floor up to the fill height.
     pub bands: Vec<Band>,
     /// Spacing dx \[m\].
@@ -88,52 +97,57 @@ pub struct Measures {
     pub h: f64,
 }
 
+fn coords<V: Vector>(x: V) -> Vec<f64> {
+    (0..V::DIM).map(|a| x.get(a)).collect()
+}
+
 /// The non-boundary (water) particles of a simulation.
-pub fn fluid_particles(sim: &mut Simulation<DVec2>) -> Vec<ParticleState<DVec2>> {
+pub fn fluid_particles<V: Vector>(sim: &mut Simulation<V>) -> Vec<ParticleState<V>> {
     let ps = sim.particles();
     ps.into_iter().filter(|p| !sim.is_boundary(p.material)).collect()
 }
 
 /// Largest speed \[m/s\].
-pub fn max_speed(water: &[ParticleState<DVec2>]) -> f64 {
+pub fn max_speed<V: Vector>(water: &[ParticleState<V>]) -> f64 {
     water.iter().map(|p| p.v.length()).fold(0.0, f64::max)
 }
 
 /// Position of the fastest particle \[m\] (NaN if there is none).
-pub fn fastest_at(water: &[ParticleState<DVec2>]) -> [f64; 2] {
+pub fn fastest_at<V: Vector>(water: &[ParticleState<V>]) -> Vec<f64> {
     water
         .iter()
         .max_by(|a, b| a.v.length().total_cmp(&b.v.length()))
-        .map_or([f64::NAN; 2], |p| [p.x.x, p.x.y])
+        .map_or(vec![f64::NAN; V::DIM], |p| coords(p.x))
 }
 
 /// Root mean square speed \[m/s\].
-pub fn rms_speed(water: &[ParticleState<DVec2>]) -> f64 {
+pub fn rms_speed<V: Vector>(water: &[ParticleState<V>]) -> f64 {
     (water.iter().map(|p| p.v.length_squared()).sum::<f64>() / water.len().max(1) as f64).sqrt()
 }
 
-/// Particles outside 0 < x < width, y > 0 (id, position \[m\]).
-pub fn through_walls(water: &[ParticleState<DVec2>], tank: &Tank) -> Vec<(u64, [f64; 2])> {
+/// Particles outside 0 < x < width, y > 0 (and 0 < z < breadth in 3D) (id, position \[m\]).
+pub fn through_walls<V: Vector>(water: &[ParticleState<V>], tank: &Tank) -> Vec<(u64, Vec<f64>)> {
+    let inside_z = |x: V| V::DIM < 3 || tank.breadth.is_none_or(|b| x.get(2) > 0.0 && x.get(2) < b);
     water
         .iter()
-        .filter(|p| !(p.x.x > 0.0 && p.x.x < tank.width && p.x.y > 0.0))
-        .map(|p| (p.id, [p.x.x, p.x.y]))
+        .filter(|p| !(p.x.get(0) > 0.0 && p.x.get(0) < tank.width && p.x.get(1) > 0.0 && inside_z(p.x)))
+        .map(|p| (p.id, coords(p.x)))
         .collect()
 }
 
 /// Bands [b dx, (b + 1) dx) from the floor to the fill height; a band is judged where its
 /// mean depth is at least 2h.
-pub fn pressure_bands(water: &[ParticleState<DVec2>], tank: &Tank, dx: f64, h: f64) -> Vec<Band> {
+pub fn pressure_bands<V: Vector>(water: &[ParticleState<V>], tank: &Tank, dx: f64, h: f64) -> Vec<Band> {
     let nb = (tank.fill_height / dx).round() as usize;
     (0..nb)
         .filter_map(|b| {
             let y0 = b as f64 * dx;
-            let band: Vec<_> = water.iter().filter(|p| p.x.y >= y0 && p.x.y < y0 + dx).collect();
+            let band: Vec<_> = water.iter().filter(|p| p.x.get(1) >= y0 && p.x.get(1) < y0 + dx).collect();
             if band.is_empty() {
                 return None;
             }
             let n = band.len() as f64;
-            let y = band.iter().map(|p| p.x.y).sum::<f64>() / n;
+            let y = band.iter().map(|p| p.x.get(1)).sum::<f64>() / n;
             let z = tank.fill_height - y;
             let pressure = band.iter().map(|p| p.p).sum::<f64>() / n;
             Some(Band {
@@ -157,13 +171,23 @@ pub fn worst_band_error(bands: &[Band], tank: &Tank) -> (f64, f64) {
         .fold((0.0, f64::NAN), |a, b| if b.0 > a.0 { b } else { a })
 }
 
-/// Spread of the top particle over columns one dx wide \[m\].
-pub fn surface_spread(water: &[ParticleState<DVec2>], tank: &Tank, dx: f64) -> f64 {
+/// Spread of the top particle over columns one dx wide (dx × dx in 3D) \[m\].
+pub fn surface_spread<V: Vector>(water: &[ParticleState<V>], tank: &Tank, dx: f64) -> f64 {
     let ncol = (tank.width / dx).round() as usize;
-    let tops: Vec<f64> = (0..ncol)
-        .filter_map(|c| {
+    let nrow = match tank.breadth {
+        Some(b) if V::DIM == 3 => (b / dx).round() as usize,
+        _ => 1,
+    };
+    let in_row = |x: V, r: usize| nrow == 1 || (x.get(2) >= r as f64 * dx && x.get(2) < (r + 1) as f64 * dx);
+    let tops: Vec<f64> = (0..ncol * nrow)
+        .filter_map(|k| {
+            let (c, r) = (k % ncol, k / ncol);
             let x0 = c as f64 * dx;
-            water.iter().filter(|p| p.x.x >= x0 && p.x.x < x0 + dx).map(|p| p.x.y).reduce(f64::max)
+            water
+                .iter()
+                .filter(|p| p.x.get(0) >= x0 && p.x.get(0) < x0 + dx && in_row(p.x, r))
+                .map(|p| p.x.get(1))
+                .reduce(f64::max)
         })
         .collect();
     tops.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
@@ -171,9 +195,9 @@ pub fn surface_spread(water: &[ParticleState<DVec2>], tank: &Tank, dx: f64) -> f
 }
 
 /// Every measure of case 1 on the current state of `sim` (dx and h from its configuration).
-pub fn measure(sim: &mut Simulation<DVec2>, tank: &Tank) -> Measures {
+pub fn measure<V: Vector>(sim: &mut Simulation<V>, tank: &Tank) -> Measures {
     let (dx, h) = {
-        let c = sim.world.resource::<SimConfig<DVec2>>();
+        let c = sim.world.resource::<SimConfig<V>>();
         (c.dx, c.h)
     };
     let water = fluid_particles(sim);

@@ -1,0 +1,104 @@
+//! 3D scenes from files (issue "3D scenes"): the shipped `still_water_3d.ron` at a coarse
+//! spacing, measured as validation case 1 is in 2D; its runs bit for bit on 1 and 2 threads
+//! and across a checkpoint; the CSV frame with z.
+
+use crate::common;
+
+use glam::DVec3;
+use terrasph::engine::from_scenario::{scene_from_scenario, scene3_from_scenario};
+use terrasph::engine::{Checkpoint, EnergyBudget, Simulation};
+use terrasph_validation::hydrostatic::{Tank, measure};
+
+/// `still_water_3d.ron` at dx = 0.04 m (1000 water and 3108 wall particles).
+fn build(sets: &[&str]) -> Simulation<DVec3> {
+    let mut all = vec!["resolution.dx=0.04"];
+    all.extend_from_slice(sets);
+    scene3_from_scenario(&common::load("still_water_3d.ron", &all)).unwrap().build().unwrap()
+}
+
+fn state_bits(sim: &mut Simulation<DVec3>) -> Vec<(u64, [u64; 8])> {
+    sim.particles()
+        .iter()
+        .map(|p| (p.id, [p.x.x, p.x.y, p.x.z, p.v.x, p.v.y, p.v.z, p.rho, p.p].map(f64::to_bits)))
+        .collect()
+}
+
+#[test]
+fn still_water_in_a_3d_tank_from_a_file_keeps_hydrostatic_pressure() {
+    // 10³ water particles and 16 · 18 · 16 − 10 · 15 · 10 wall ones. To 1 s, not case 1's 2 s
+    // (20 s of test at 4 000 particles): measured, the worst band is 3.3 % of ρ₀gH at 0.5 s and
+    // 1.9 % at 1 s as the start-up ringing decays; at dx = 0.05 m (8 across) 5.4 % at 1 s.
+    let mut sim = build(&["time.end=1.0"]);
+    assert_eq!(sim.particle_count(), 1000 + 3108);
+    sim.run(|_| true).unwrap();
+    let tank = Tank::CASE_1_3D;
+    let m = measure(&mut sim, &tank);
+    let vref = tank.speed_scale();
+    eprintln!(
+        "3D still water at t = 1 s: worst band {:.3} % of rho0 g H at z = {:.3} m, vmax {:.3} % of sqrt(gH), \
+         rms {:.3} %, surface spread {:.3} dx",
+        100.0 * m.band_error,
+        m.band_error_z,
+        100.0 * m.max_speed / vref,
+        100.0 * m.rms_speed / vref,
+        m.surface_spread / m.dx
+    );
+    if let Some((id, x)) = m.through_walls.first() {
+        panic!("particle {id} at {x:?} is through a wall ({} in all)", m.through_walls.len());
+    }
+    // the tolerances of validation case 1 (tests/it/hydrostatic.rs)
+    assert!(m.bands.iter().filter(|b| b.judged).count() >= 3, "{:?}", m.bands);
+    assert!(m.band_error < 0.02, "band pressure error {:.2} % of rho0 g H", 100.0 * m.band_error);
+    assert!(m.max_speed < 0.01 * vref, "max speed {:.2} % of sqrt(gH)", 100.0 * m.max_speed / vref);
+    assert!(m.surface_spread < 0.5 * m.dx, "surface spread {:.2} dx", m.surface_spread / m.dx);
+}
+
+#[test]
+fn a_3d_run_is_the_same_on_one_and_two_threads_and_across_a_checkpoint() {
+    let run = || {
+        let mut sim = build(&[]);
+        for _ in 0..150 {
+            sim.step().unwrap();
+        }
+        (state_bits(&mut sim), *sim.world.resource::<EnergyBudget>())
+    };
+    let one = common::with_threads(1, run);
+    let two = common::with_threads(2, run);
+    assert!(one.0 == two.0, "3D particle states differ between 1 and 2 threads");
+    assert_eq!(one.1, two.1, "3D energy budgets differ");
+
+    let (mut reference, mut first) = (build(&[]), build(&[]));
+    for _ in 0..60 {
+        reference.step().unwrap();
+        first.step().unwrap();
+    }
+    let bytes = first.checkpoint(3).unwrap().to_bytes();
+    let ckpt = Checkpoint::<DVec3>::from_bytes(&bytes).unwrap();
+    let mut resumed = build(&[]);
+    resumed.restore(&ckpt).unwrap();
+    for _ in 0..90 {
+        reference.step().unwrap();
+        resumed.step().unwrap();
+    }
+    assert!(state_bits(&mut reference) == state_bits(&mut resumed), "3D states differ after resume");
+    assert_eq!(*reference.world.resource::<EnergyBudget>(), *resumed.world.resource::<EnergyBudget>());
+    // the straight run of 150 steps is the one above
+    assert!(state_bits(&mut reference) == one.0);
+    // a 2D checkpoint does not restore into this 3D run
+    let mut flat = common::build("hydrostatic.ron", &["resolution.dx=0.04"]);
+    let flat_bytes = flat.checkpoint(3).unwrap().to_bytes();
+    assert!(Checkpoint::<DVec3>::from_bytes(&flat_bytes).is_err());
+}
+
+#[test]
+fn a_3d_file_is_built_as_3d_only() {
+    let s = common::load("still_water_3d.ron", &["resolution.dx=0.04"]);
+    let e = scene_from_scenario(&s).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "the scenario is 3D (dimensions: 3) but is built as a 2D scene; scene_from_scenario builds 2D \
+         files, scene3_from_scenario 3D ones"
+    );
+    let flat = common::load("hydrostatic.ron", &[]);
+    assert!(scene3_from_scenario(&flat).is_err());
+}
