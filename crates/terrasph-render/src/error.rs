@@ -23,6 +23,18 @@ pub enum RenderError {
     /// Bad options (e.g. a zero width or an empty view).
     #[error("render options: {0}")]
     Options(String),
+    /// A 3D view (a view axis other than z, or a slice) asked of a 2D frame; the text
+    /// names the option (`--view y`, `--slice`).
+    #[error("the frame is 2D: {0} needs a 3D frame")]
+    Needs3d(String),
+    /// A slice that holds no particle of the frame.
+    #[error("the slice {slice} holds no particle (the particles are at {range})")]
+    EmptySlice {
+        /// The slice, e.g. `z = 0.5 ± 0.01 m`.
+        slice: String,
+        /// The particles' coordinates along the view axis, e.g. `z = 0 to 0.2 m`.
+        range: String,
+    },
     /// A file could not be written.
     #[error("cannot write {}: {reason}", path.display())]
     Write {

@@ -1,5 +1,6 @@
 //! A tiny built-in 5×7 bitmap font (ASCII letters, digits and the punctuation that numbers,
-//! units and field names need), so pictures carry text without a font file.
+//! units and field names need, and ± for the slice label), so pictures carry text without a
+//! font file.
 
 /// Glyph width in font pixels.
 pub const GLYPH_W: usize = 5;
@@ -42,6 +43,7 @@ pub fn glyph(c: char) -> [u8; GLYPH_H] {
         '(' => ["...#.", "..#..", ".#...", ".#...", ".#...", "..#..", "...#."],
         ')' => [".#...", "..#..", "...#.", "...#.", "...#.", "..#..", ".#..."],
         '|' => ["..#..", "..#..", "..#..", "..#..", "..#..", "..#..", "..#.."],
+        '±' => ["..#..", "..#..", "#####", "..#..", "..#..", ".....", "#####"],
         'A' => [".###.", "#...#", "#...#", "#####", "#...#", "#...#", "#...#"],
         'B' => ["####.", "#...#", "#...#", "####.", "#...#", "#...#", "####."],
         'C' => [".###.", "#...#", "#....", "#....", "#....", "#...#", ".###."],
@@ -120,6 +122,9 @@ mod tests {
         assert_eq!(glyph('L')[6], 0b11111);
         assert_eq!(glyph('L')[0], 0b10000);
         assert_eq!(glyph(' '), [0; GLYPH_H]);
+        // ± (the slice label) is a glyph of its own, not the unknown character's box.
+        assert_eq!(glyph('±')[6], 0b11111);
+        assert_ne!(glyph('±'), glyph('€'));
         assert_eq!(text_width("ab"), 11);
     }
 }

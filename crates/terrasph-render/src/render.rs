@@ -1,10 +1,12 @@
-//! Drawing a [`Frame`]: particles as discs seen along z (x to the right, y up), coloured by
-//! phase (with a legend) or by a field (with a colour bar), and the simulated time as text.
+//! Drawing a [`Frame`]: particles as discs seen along z (x to the right, y up) or, for a 3D
+//! frame, along any axis with depth shading or as a slice ([`crate::projection`]), coloured
+//! by phase (with a legend) or by a field (with a colour bar), and the simulated time as text.
 
 use crate::colour::{BLACK, GREY, Rgb, WHITE, colour_map, phase_colour};
 use crate::error::RenderError;
 use crate::font::text_width;
 use crate::image::{Image, line_height};
+use crate::projection::{Projected, Slice, ViewAxis, project, shade, view_label};
 use terrasph_io::{FieldData, Frame};
 
 /// What sets a particle's colour.
@@ -26,18 +28,26 @@ pub struct RenderOptions {
     pub max_height: u32,
     /// Colouring.
     pub colour_by: ColourBy,
-    /// Field values mapped to the ends of the colour bar; None: the frame's 1st to 99th
-    /// percentile ([`robust_range`]).
+    /// Field values mapped to the ends of the colour bar; None: the 1st to 99th percentile
+    /// ([`robust_range`]) of the particles drawn.
     pub range: Option<(f64, f64)>,
-    /// Region shown, (x_min, y_min) to (x_max, y_max) \[m\]; None: the particles' bounding box
-    /// grown by two particle radii.
+    /// Region shown in picture coordinates, (right_min, up_min) to (right_max, up_max) \[m\]
+    /// ((x, y) along z; [`ViewAxis::picture_axes`]); None: the bounding box of the particles
+    /// drawn, grown by two particle radii.
     pub view: Option<([f64; 2], [f64; 2])>,
-    /// Disc radius \[m\]; None: half the typical spacing √(bounding-box area / N).
+    /// Disc radius \[m\]; None: half the typical spacing of the particles drawn,
+    /// √(bounding-box area / N) in 2D, ∛(bounding-box volume / N) in 3D (√ of the projected
+    /// area if the volume is zero).
     pub particle_radius: Option<f64>,
+    /// The axis a 3D frame is seen along (2D frames: only [`ViewAxis::Z`]).
+    pub view_axis: ViewAxis,
+    /// Draw only the particles of this slab across the view axis (3D frames only).
+    pub slice: Option<Slice>,
 }
 
 impl Default for RenderOptions {
-    /// 800 px wide (at most 1200 px high), coloured by phase, automatic view and radius.
+    /// 800 px wide (at most 1200 px high), coloured by phase, automatic view and radius, seen
+    /// along z, no slice.
     fn default() -> Self {
         RenderOptions {
             width: 800,
@@ -46,6 +56,8 @@ impl Default for RenderOptions {
             range: None,
             view: None,
             particle_radius: None,
+            view_axis: ViewAxis::Z,
+            slice: None,
         }
     }
 }
@@ -64,9 +76,9 @@ pub struct Layout {
     pub width: u32,
     /// Picture height \[px\].
     pub height: u32,
-    /// World region shown, lower-left corner \[m\].
+    /// Region shown, lower-left corner in picture coordinates (right, up) \[m\].
     pub view_min: [f64; 2],
-    /// World region shown, upper-right corner \[m\].
+    /// Region shown, upper-right corner in picture coordinates (right, up) \[m\].
     pub view_max: [f64; 2],
     /// Pixels per metre.
     pub scale: f64,
@@ -83,7 +95,8 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// The picture point (column, row, fractional) of the world point (x, y) \[m\].
+    /// The picture point (column, row, fractional) of the point (right, up) \[m\] in picture
+    /// coordinates: (x, y) along z ([`ViewAxis::project`]).
     pub fn to_pixel(&self, x: f64, y: f64) -> (f64, f64) {
         (
             self.plot_x as f64 + (x - self.view_min[0]) * self.scale,
@@ -91,11 +104,21 @@ impl Layout {
         )
     }
 
-    /// The layout for `frame` under `opts`.
+    /// The layout for `frame` under `opts` (for the particles [`project`] keeps).
     pub fn new(frame: &Frame, opts: &RenderOptions) -> Result<Layout, RenderError> {
         if frame.is_empty() {
             return Err(RenderError::Empty);
         }
+        let drawn = project(frame, opts.view_axis, opts.slice)?;
+        Layout::for_particles(frame, &drawn, opts)
+    }
+
+    /// The layout for the particles `drawn` of `frame`.
+    fn for_particles(
+        frame: &Frame,
+        drawn: &[Projected],
+        opts: &RenderOptions,
+    ) -> Result<Layout, RenderError> {
         if opts.width < (SIDE + 2 * MARGIN + 16) as u32 {
             return Err(RenderError::Options(format!(
                 "width {} px is too small (at least {} px)",
@@ -103,10 +126,13 @@ impl Layout {
                 SIDE + 2 * MARGIN + 16
             )));
         }
-        let (lo, hi) = bounding_box(frame);
+        let (lo, hi) = bounding_box(drawn);
         let spacing = {
+            let n = drawn.len() as f64;
             let area = ((hi[0] - lo[0]) * (hi[1] - lo[1])).max(0.0);
-            let s = (area / frame.len() as f64).sqrt();
+            let (near, far) = value_range(&drawn.iter().map(|p| p.depth).collect::<Vec<_>>());
+            let volume = area * (far - near);
+            let s = if frame.dim == 3 && volume > 0.0 { (volume / n).cbrt() } else { (area / n).sqrt() };
             if s > 0.0 { s } else { (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1.0) / 100.0 }
         };
         let radius = opts.particle_radius.unwrap_or(0.5 * spacing);
@@ -142,14 +168,15 @@ impl Layout {
     }
 }
 
-/// Lower-left and upper-right corners of the particles (x, y) \[m\].
-pub fn bounding_box(frame: &Frame) -> ([f64; 2], [f64; 2]) {
+/// Lower-left and upper-right corners of the particles in picture coordinates (right, up)
+/// \[m\].
+pub fn bounding_box(drawn: &[Projected]) -> ([f64; 2], [f64; 2]) {
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
-    for p in &frame.positions {
+    for p in drawn {
         for a in 0..2 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
+            lo[a] = lo[a].min(p.pos[a]);
+            hi[a] = hi[a].max(p.pos[a]);
         }
     }
     (lo, hi)
@@ -215,27 +242,44 @@ pub fn colour_bar_rect(layout: &Layout) -> (i64, i64, i64, i64) {
     (x0, y0, x0 + 20, y0 + h)
 }
 
+/// The values of `name` of the particles drawn, in frame order: what the automatic colour
+/// range ([`robust_range`]) is taken over.
+pub fn drawn_field_values(frame: &Frame, opts: &RenderOptions, name: &str) -> Result<Vec<f64>, RenderError> {
+    let values = field_values(frame, name)?;
+    let mut drawn: Vec<usize> = project(frame, opts.view_axis, opts.slice)?.iter().map(|p| p.index).collect();
+    drawn.sort_unstable();
+    Ok(drawn.into_iter().map(|i| values[i]).collect())
+}
+
 /// Draw `frame` into a new picture.
 pub fn render(frame: &Frame, opts: &RenderOptions) -> Result<Image, RenderError> {
-    let layout = Layout::new(frame, opts)?;
+    if frame.is_empty() {
+        return Err(RenderError::Empty);
+    }
+    let drawn = project(frame, opts.view_axis, opts.slice)?;
+    let layout = Layout::for_particles(frame, &drawn, opts)?;
     let mut img = Image::new(layout.width, layout.height, WHITE);
-    // Colours per particle.
-    let colours: Vec<Rgb> = match &opts.colour_by {
-        ColourBy::Phase => {
-            frame.phase.iter().map(|&p| phase_colour(&frame.phase_names[p as usize], p as usize)).collect()
-        }
+    // Colours per particle, and the colour bar's range.
+    let (colours, (lo, hi)): (Vec<Rgb>, (f64, f64)) = match &opts.colour_by {
+        ColourBy::Phase => (
+            frame.phase.iter().map(|&p| phase_colour(&frame.phase_names[p as usize], p as usize)).collect(),
+            (0.0, 1.0),
+        ),
         ColourBy::Field(name) => {
             let values = field_values(frame, name)?;
-            let (lo, hi) = opts.range.unwrap_or_else(|| robust_range(&values));
+            let (lo, hi) = opts
+                .range
+                .unwrap_or_else(|| robust_range(&drawn.iter().map(|p| values[p.index]).collect::<Vec<_>>()));
             let span = if hi > lo { hi - lo } else { 1.0 };
-            values.iter().map(|v| colour_map((v - lo) / span)).collect()
+            (values.iter().map(|v| colour_map((v - lo) / span)).collect(), (lo, hi))
         }
     };
-    // Particles, clipped to the plot.
+    // Particles far to near, clipped to the plot.
     let mut plot = Image::new(layout.plot_w as u32, layout.plot_h as u32, WHITE);
-    for (p, c) in frame.positions.iter().zip(&colours) {
-        let (px, py) = layout.to_pixel(p[0], p[1]);
-        plot.disc(px - layout.plot_x as f64, py - layout.plot_y as f64, layout.radius_px, *c);
+    for p in &drawn {
+        let (px, py) = layout.to_pixel(p.pos[0], p.pos[1]);
+        let c = shade(colours[p.index], p.shade);
+        plot.disc(px - layout.plot_x as f64, py - layout.plot_y as f64, layout.radius_px, c);
     }
     for y in 0..plot.height {
         for x in 0..plot.width {
@@ -251,16 +295,24 @@ pub fn render(frame: &Frame, opts: &RenderOptions) -> Result<Image, RenderError>
         layout.plot_y + layout.plot_h + 1,
         GREY,
     );
-    // The time.
-    img.text(MARGIN, 6, &format!("t = {} s", format_time(frame.time)), 2, BLACK);
+    // The time, and for a 3D frame the view (the short form if the long one does not fit).
+    let time = format!("t = {} s", format_time(frame.time));
+    img.text(MARGIN, 6, &time, 2, BLACK);
+    if frame.dim == 3 {
+        let x = MARGIN + 2 * text_width(&time) as i64 + 12;
+        let long = view_label(opts.view_axis, opts.slice);
+        let room = layout.width as i64 - MARGIN - x;
+        let label = if text_width(&long) as i64 <= room { long } else { short_view_label(opts) };
+        img.text(x, 10, &label, 1, BLACK);
+    }
     // Colour bar or legend.
     let side_x = layout.plot_x + layout.plot_w + 16;
     match &opts.colour_by {
         ColourBy::Phase => {
             let mut y = layout.plot_y + 4;
             let mut seen = vec![false; frame.phase_names.len()];
-            for &p in &frame.phase {
-                seen[p as usize] = true;
+            for p in &drawn {
+                seen[frame.phase[p.index] as usize] = true;
             }
             for (k, name) in frame.phase_names.iter().enumerate().filter(|(k, _)| seen[*k]) {
                 img.fill_rect(side_x, y, side_x + 12, y + 12, phase_colour(name, k));
@@ -269,8 +321,6 @@ pub fn render(frame: &Frame, opts: &RenderOptions) -> Result<Image, RenderError>
             }
         }
         ColourBy::Field(name) => {
-            let values = field_values(frame, name)?;
-            let (lo, hi) = opts.range.unwrap_or_else(|| robust_range(&values));
             let unit = frame.field(name).map_or("", |f| f.unit.as_str());
             let title =
                 if unit.is_empty() || unit == "-" { name.clone() } else { format!("{name} [{unit}]") };
@@ -287,6 +337,14 @@ pub fn render(frame: &Frame, opts: &RenderOptions) -> Result<Image, RenderError>
         }
     }
     Ok(img)
+}
+
+/// `along y, slice y = 0.1 ± 0.01 m`: the view label for narrow pictures.
+fn short_view_label(opts: &RenderOptions) -> String {
+    match opts.slice {
+        Some(s) => format!("along {}, slice {}", opts.view_axis, s.describe(opts.view_axis)),
+        None => format!("along {}", opts.view_axis),
+    }
 }
 
 /// The simulated time for the label: 4 decimals, scientific below 10⁻⁴ s.

@@ -5,3 +5,4 @@
 
 mod plot;
 mod render;
+mod render3d;
