@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use clap::builder::TypedValueParser as _;
 use clap::{Args, Parser, Subcommand};
+use terrasph_render::{Slice, ViewAxis};
 use terrasph_validation::Case;
 
 const EXAMPLES: &str = "\
@@ -78,8 +79,11 @@ pub enum Command {
     ///
     /// Reads OUT_DIR/csv/frame_*.csv (and the particle spacing from OUT_DIR/scenario.ron),
     /// writes OUT_DIR/png/frame_NNNNNN.png and OUT_DIR/animation.gif. With a field, the colour
-    /// range is the field's range over all frames.
-    #[command(after_help = "Example:\n  terrasph render out/dam_break --colour-by pressure")]
+    /// range is the field's range over all frames (over the particles drawn). 3D frames are
+    /// seen along --view (far particles darker) or cut to a --slice.
+    #[command(
+        after_help = "Examples:\n  terrasph render out/dam_break --colour-by pressure\n  terrasph render out/box3d --view y --slice 0.1:0.02"
+    )]
     Render(RenderArgs),
 }
 
@@ -159,6 +163,20 @@ pub struct RunArgs {
     /// Picture colouring for --png: `phase` or a field (`pressure`, `velocity`, `density`, …).
     #[arg(long, value_name = "FIELD", default_value = "phase", requires = "png")]
     pub colour_by: String,
+    /// The axis --png sees a 3D run along: z (x right, y up), y (x right, z up) or x (y right,
+    /// z up); far particles are drawn darker. A 2D run can only be seen along z.
+    #[arg(long, value_name = "AXIS", default_value = "z", value_parser = view_axis, requires = "png")]
+    pub view: ViewAxis,
+    /// With --png, draw only a slab across the view axis of a 3D run: CENTRE:THICKNESS in
+    /// metres, e.g. 0.1:0.02 keeps the particles within 0.1 ± 0.01 m along the view axis.
+    #[arg(
+        long,
+        value_name = "CENTRE:THICKNESS",
+        value_parser = slice,
+        allow_hyphen_values = true,
+        requires = "png"
+    )]
+    pub slice: Option<Slice>,
 }
 
 /// Arguments of `terrasph render`.
@@ -179,6 +197,14 @@ pub struct RenderArgs {
     /// Do not write the animated GIF.
     #[arg(long)]
     pub no_gif: bool,
+    /// The axis 3D frames are seen along: z (x right, y up), y (x right, z up) or x (y right,
+    /// z up); far particles are drawn darker. 2D frames can only be seen along z.
+    #[arg(long, value_name = "AXIS", default_value = "z", value_parser = view_axis)]
+    pub view: ViewAxis,
+    /// Draw only a slab across the view axis of 3D frames: CENTRE:THICKNESS in metres, e.g.
+    /// 0.1:0.02 keeps the particles within 0.1 ± 0.01 m along the view axis (unshaded).
+    #[arg(long, value_name = "CENTRE:THICKNESS", value_parser = slice, allow_hyphen_values = true)]
+    pub slice: Option<Slice>,
 }
 
 impl RunArgs {
@@ -199,6 +225,28 @@ fn positive_seconds(s: &str) -> Result<f64, String> {
         Ok(t) => Err(format!("{t} is not a positive number of seconds")),
         Err(e) => Err(format!("`{s}` is not a number: {e}")),
     }
+}
+
+/// `x`, `y` or `z`.
+fn view_axis(s: &str) -> Result<ViewAxis, String> {
+    s.parse()
+}
+
+/// `CENTRE:THICKNESS` in metres, both finite, the thickness positive.
+pub(crate) fn slice(s: &str) -> Result<Slice, String> {
+    let Some((c, t)) = s.split_once(':') else {
+        return Err(format!("`{s}` is not CENTRE:THICKNESS in metres (e.g. 0.1:0.02)"));
+    };
+    let number = |v: &str, what: &str| match v.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        Ok(x) => Err(format!("the slice {what} {x} is not a finite number of metres")),
+        Err(_) => Err(format!("the slice {what} `{v}` is not a number (CENTRE:THICKNESS in metres)")),
+    };
+    let (centre, thickness) = (number(c, "centre")?, number(t, "thickness")?);
+    if thickness <= 0.0 {
+        return Err(format!("the slice thickness {thickness} m must be positive"));
+    }
+    Ok(Slice { centre, thickness })
 }
 
 /// Arguments of `terrasph check`.

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use glam::DVec2;
 use terrasph_engine::Simulation;
 use terrasph_render::render as draw;
-use terrasph_render::{ColourBy, GifWriter, RenderOptions, read_frame_csv, write_png};
+use terrasph_render::{ColourBy, GifWriter, RenderOptions, Slice, ViewAxis, read_frame_csv, write_png};
 
 use crate::cli::{RenderArgs, Verbosity};
 use crate::error::CliError;
@@ -29,18 +29,25 @@ fn create_png_dir(dir: &Path) -> Result<PathBuf, CliError> {
     Ok(png)
 }
 
-/// Make the run draw every frame it writes into `dir/png/`. The view is fixed by the first
-/// frame (the scene's bounding box with its walls); field colours use each frame's range.
+/// Make the run draw every frame it writes into `dir/png/`, seen along `view_axis` (within
+/// `slice`). The view is fixed by the first frame (the scene's bounding box with its walls);
+/// field colours use each frame's range.
 pub fn attach_png_sink(
     sim: &mut Simulation<DVec2>,
     dir: &Path,
     field: &str,
     dx: f64,
+    view_axis: ViewAxis,
+    slice: Option<Slice>,
 ) -> Result<(), CliError> {
+    // The run is 2D (`Simulation<DVec2>`): refuse a 3D view before the first frame.
+    terrasph_render::projection::check_view(2, view_axis, slice).map_err(CliError::bad_input)?;
     let png_dir = create_png_dir(dir)?;
     let mut opts = RenderOptions {
         colour_by: colour_by(field),
         particle_radius: Some(0.5 * dx),
+        view_axis,
+        slice,
         ..RenderOptions::default()
     };
     terrasph_engine::output_hooks::add_frame_sink(&mut sim.world, move |frame| {
@@ -83,7 +90,8 @@ fn csv_frames(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
 
 /// Runs `terrasph render`: every saved frame as PNG, then the animated GIF. One view for all
 /// frames (the union of their bounding boxes) and, for a field, one colour range (from the
-/// lowest 1st to the highest 99th percentile over the frames).
+/// lowest 1st to the highest 99th percentile over the frames, of the particles drawn), seen
+/// along `--view`, within `--slice`.
 pub fn render(args: &RenderArgs, verbosity: Verbosity) -> Result<(), CliError> {
     let files = csv_frames(&args.dir)?;
     let frames = files
@@ -96,13 +104,16 @@ pub fn render(args: &RenderArgs, verbosity: Verbosity) -> Result<(), CliError> {
         width: args.width,
         colour_by: colour_by(&args.colour_by),
         particle_radius: dx.map(|d| 0.5 * d),
+        view_axis: args.view,
+        slice: args.slice,
         ..RenderOptions::default()
     };
     // One view and one colour range for the whole run.
     let mut view: Option<([f64; 2], [f64; 2])> = None;
     let mut range: Option<(f64, f64)> = None;
-    for f in &frames {
-        let l = terrasph_render::Layout::new(f, &opts).map_err(CliError::bad_input)?;
+    for (f, file) in frames.iter().zip(&files) {
+        let l = terrasph_render::Layout::new(f, &opts)
+            .map_err(|e| CliError::bad_input(anyhow::anyhow!("{}: {e}", file.display())))?;
         view = Some(match view {
             None => (l.view_min, l.view_max),
             Some((lo, hi)) => (
@@ -111,7 +122,8 @@ pub fn render(args: &RenderArgs, verbosity: Verbosity) -> Result<(), CliError> {
             ),
         });
         if let ColourBy::Field(name) = &opts.colour_by {
-            let v = terrasph_render::render::field_values(f, name).map_err(CliError::bad_input)?;
+            let v =
+                terrasph_render::render::drawn_field_values(f, &opts, name).map_err(CliError::bad_input)?;
             let (lo, hi) = terrasph_render::render::robust_range(&v);
             range = Some(range.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
         }

@@ -34,7 +34,14 @@ pub fn run(args: &RunArgs, verbosity: Verbosity) -> Result<(), CliError> {
     log_setup(path, &scenario, &sim, threads, &dir);
     let plan = output_plan(&scenario);
     if args.png {
-        crate::render_cmd::attach_png_sink(&mut sim, &dir, &args.colour_by, scenario.resolution.dx)?;
+        crate::render_cmd::attach_png_sink(
+            &mut sim,
+            &dir,
+            &args.colour_by,
+            scenario.resolution.dx,
+            args.view,
+            args.slice,
+        )?;
     }
     sim.attach_output(output, plan).context("cannot write the initial frame").map_err(CliError::bad_input)?;
     let checkpoints =

@@ -138,3 +138,109 @@ fn run_with_png_then_render() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Water (id 0) at (0, 0, 0) under soil (id 1) at (0, 0, 0.5), and water (id 2) at
+/// (1, 1, 0.25), halfway in depth along z.
+fn frame_3d() -> terrasph_io::Frame {
+    terrasph_io::Frame {
+        time: 0.5,
+        dim: 3,
+        ids: vec![0, 1, 2],
+        phase: vec![0, 1, 0],
+        phase_names: vec!["water".into(), "soil".into()],
+        positions: vec![[0.0, 0.0, 0.0], [0.0, 0.0, 0.5], [1.0, 1.0, 0.25]],
+        ..terrasph_io::Frame::default()
+    }
+}
+
+/// The colour of the picture `png` at the picture point (right, up) \[m\] for `opts`.
+fn colour_at(png: &Path, opts: &terrasph_render::RenderOptions, right: f64, up: f64) -> [u8; 3] {
+    let layout = terrasph_render::Layout::new(&frame_3d(), opts).unwrap();
+    let (x, y) = layout.to_pixel(right, up);
+    pixel(&decode(png), x as u32, y as u32)
+}
+
+#[test]
+fn render_sees_a_3d_run_along_an_axis_and_in_a_slice() {
+    use terrasph_render::{RenderOptions, Slice, ViewAxis};
+    let dir = temp_dir("3d");
+    std::fs::create_dir_all(dir.join("csv")).unwrap();
+    terrasph_io::write_csv_frame(&dir.join("csv/frame_000000.csv"), &frame_3d()).unwrap();
+    let s = |x: &str| std::ffi::OsString::from(x);
+    let png = dir.join("png/frame_000000.png");
+    let (water, soil) = ([40, 110, 220], [185, 125, 60]);
+
+    // Along z (the default): the soil covers the water below it; the water halfway in depth
+    // is darker than the nearest particle's colour would be.
+    assert_ok(&terrasph(&[&s("render"), dir.as_os_str(), &s("--no-gif"), &s("-q")]));
+    let opts = RenderOptions::default();
+    assert_eq!(colour_at(&png, &opts, 0.0, 0.0), soil);
+    let mid = colour_at(&png, &opts, 1.0, 1.0);
+    assert!((0..3).all(|k| mid[k] < water[k]), "{mid:?}");
+
+    // Along x within x = 0 ± 0.05 m: (y, z) with z up, both particles, unshaded.
+    assert_ok(&terrasph(&[
+        &s("render"),
+        dir.as_os_str(),
+        &s("--view"),
+        &s("x"),
+        &s("--slice"),
+        &s("0:0.1"),
+        &s("--no-gif"),
+        &s("-q"),
+    ]));
+    let opts = RenderOptions {
+        view_axis: ViewAxis::X,
+        slice: Some(Slice { centre: 0.0, thickness: 0.1 }),
+        ..RenderOptions::default()
+    };
+    assert_eq!(colour_at(&png, &opts, 0.0, 0.0), water);
+    assert_eq!(colour_at(&png, &opts, 0.0, 0.5), soil);
+
+    // An empty slice names the frame, the slice and where the particles are; bad slices and
+    // axes are refused by the parser; all exit 2.
+    let fails = |args: &[&str], want: &str| {
+        let mut all = vec![s("render"), dir.clone().into_os_string()];
+        all.extend(args.iter().map(|a| s(a)));
+        let out = terrasph(&all.iter().map(|a| a.as_os_str()).collect::<Vec<_>>());
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{args:?}: {err}");
+    };
+    fails(
+        &["--slice", "5:0.1"],
+        "frame_000000.csv: the slice z = 5 ± 0.05 m holds no particle (the particles are at z = 0 to 0.5 m)",
+    );
+    fails(&["--slice", "0:0"], "the slice thickness 0 m must be positive");
+    fails(&["--slice", "-1:-0.5"], "the slice thickness -0.5 m must be positive");
+    fails(&["--slice", "0:inf"], "the slice thickness inf is not a finite number of metres");
+    fails(&["--slice", "nan:1"], "the slice centre NaN is not a finite number of metres");
+    fails(&["--slice", "0.1"], "`0.1` is not CENTRE:THICKNESS in metres (e.g. 0.1:0.02)");
+    fails(&["--view", "w"], "`w` is not a view axis: x, y or z");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn run_png_refuses_a_3d_view_of_a_2d_run() {
+    let dir = temp_dir("view2d");
+    let s = |x: &str| std::ffi::OsString::from(x);
+    let out = terrasph(&[
+        &s("run"),
+        hydrostatic().as_os_str(),
+        &s("--out"),
+        dir.as_os_str(),
+        &s("--set"),
+        &s("resolution.dx=0.05"),
+        &s("--threads"),
+        &s("1"),
+        &s("--png"),
+        &s("--view"),
+        &s("y"),
+        &s("-q"),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("the frame is 2D: --view y needs a 3D frame"), "{err}");
+    assert!(!dir.join("png/frame_000000.png").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
