@@ -68,6 +68,12 @@ const CASES: &[Case] = &[
         every: "0.02",
     },
     Case {
+        name: "water_3d",
+        file: "still_water_3d.ron",
+        sets: &["resolution.dx=0.05", "time.end=0.2", "output.every=0.05"],
+        every: "0.02",
+    },
+    Case {
         name: "saturated_soil",
         file: "saturated_column.ron",
         sets: &["time.end=0.1", "output.every=0.025"],

@@ -398,3 +398,31 @@ fn a_preset_is_applied_by_name() {
     assert_exit(&out, 2);
     assert!(stderr(&out).contains("quick"), "{}", stderr(&out));
 }
+
+#[test]
+fn a_3d_scenario_checks_runs_and_draws_from_the_command_line() {
+    let scene = assets().join("still_water_3d.ron");
+    let out = terrasph([Path::new("check"), &scene]);
+    assert_exit(&out, 0);
+    assert!(stdout(&out).contains(": ok (3D, 18308 particles, h = 0.026 m"), "{}", stdout(&out));
+    let dir = temp_dir("3d");
+    let out = terrasph(
+        ["run", &scene.display().to_string(), "--out", &dir.display().to_string(), "--png", "--view", "y"]
+            .into_iter()
+            .map(String::from)
+            .chain(
+                ["resolution.dx=0.05", "time.end=0.02", "output.every=0.01"]
+                    .iter()
+                    .flat_map(|s| ["--set".into(), s.to_string()]),
+            ),
+    );
+    assert_exit(&out, 0);
+    assert!(stderr(&out).contains("2684 particles (3D)"), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(dir.join("csv/frame_000002.csv")).unwrap();
+    assert_eq!(csv.lines().nth(1), Some("id,phase,x,y,z,vx,vy,vz,rho,p"));
+    assert_eq!(csv.lines().count(), 2 + 2684);
+    assert!(dir.join("png/frame_000002.png").is_file(), "the --png sink drew the 3D frames");
+    let (points, _) = terrasph_io::read_vtu_points(&dir.join("vtu/frame_000002.vtu")).unwrap();
+    assert_eq!(points.len(), 2684);
+    assert!(points.iter().any(|p| p[2] > 0.3), "the VTU points carry z");
+}
