@@ -21,7 +21,7 @@ use std::collections::BTreeSet;
 
 /// Every optional field set, every variant with fields present.
 const MAXIMAL: &str = r#"(
-    version: 1, name: "all", description: "every field", gravity: (0.0, -9.81),
+    version: 1, name: "all", description: "every field", dimensions: 3, gravity: (0.0, -9.81),
     resolution: (dx: 0.01, h_over_dx: 1.3),
     time: (end: 1.0, cfl: 0.25, dt_max: 0.001, dt_fixed: 0.0001, max_steps: 10),
     numerics: (kernel: WendlandC2, density: Summation, density_diffusion: 0.1, integrator: Symplectic, preset: Fast, neighbour_skin: 0.1),
@@ -35,14 +35,19 @@ const MAXIMAL: &str = r#"(
     bodies: [
         (material: "w", shape: Rectangle(min: (0.0, 0.0), max: (0.1, 0.1)), velocity: (0.0, 0.0), hydrostatic: true, held: false),
         (material: "s", shape: Polygon(points: [(0.0, 0.0), (0.1, 0.0), (0.0, 0.1)])),
+        (material: "s", shape: Box(min: (0.0, 0.0, 0.0), max: (0.1, 0.1, 0.1))),
+        (material: "s", shape: Cylinder(base: (0.0, 0.0, 0.0), top: (0.0, 0.1, 0.0), radius: 0.1)),
+        (material: "s", shape: Sphere(centre: (0.0, 0.0, 0.0), radius: 0.1)),
+        (material: "s", shape: Extrusion(axis: Z, points: [(0.0, 0.0), (0.1, 0.0), (0.0, 0.1)], from: 0.0, to: 0.1)),
     ],
     walls: [
         (name: "a", points: [(0.0, 0.0), (1.0, 0.0)], model: Particles(layers: 3, no_slip: true), friction_angle: 10.0,
          motion: Translate(velocity: (0.0, 1.0), start: 0.0, stop: 0.5)),
         (name: "b", points: [(0.0, 0.0), (0.0, 1.0)], model: Repulsive(strength: 10.0),
          motion: Path(points: [(0.0, (0.0, 0.0)), (1.0, (0.1, 0.0))])),
+        (name: "c", surface: Box(min: (0.0, 0.0, 0.0), max: (1.0, 1.0, 1.0), open: [YMax])),
     ],
-    periodic: (x: (0.0, 1.0), y: (0.0, 1.0)),
+    periodic: (x: (0.0, 1.0), y: (0.0, 1.0), z: (0.0, 1.0)),
     domain: (min: (-1.0, -1.0), max: (2.0, 2.0)),
     output: (every: 0.1, vtu: true, csv: true, probe_every: 0.01),
     probes: [
