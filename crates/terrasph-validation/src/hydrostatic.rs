@@ -429,6 +429,7 @@ pub fn run(out: &Path, progress: &mut dyn FnMut(Event<'_>)) -> Result<CaseReport
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::{DVec2, DVec3};
     use terrasph_engine::MaterialId;
 
     fn p(id: u64, x: f64, y: f64, pressure: f64) -> ParticleState<DVec2> {
@@ -445,7 +446,7 @@ mod tests {
 
     #[test]
     fn measures_of_a_synthetic_state() {
-        let tank = Tank { width: 1.0, fill_height: 1.0, rho0: 1000.0, g: 10.0 };
+        let tank = Tank { width: 1.0, fill_height: 1.0, rho0: 1000.0, g: 10.0, breadth: None };
         let dx = 0.5;
         // two bands: y in [0, 0.5) at 0.25 (z = 0.75) and [0.5, 1) at 0.75 (z = 0.25)
         let water = vec![
@@ -463,6 +464,30 @@ mod tests {
         assert!((surface_spread(&water, &tank, dx) - 0.05).abs() < 1e-12);
         assert!((max_speed(&water) - 0.03).abs() < 1e-12);
         assert!(through_walls(&water, &tank).is_empty());
-        assert_eq!(through_walls(&[p(9, 1.0, 0.5, 0.0)], &tank), vec![(9, [1.0, 0.5])]);
+        assert_eq!(through_walls(&[p(9, 1.0, 0.5, 0.0)], &tank), vec![(9, vec![1.0, 0.5])]);
+        assert_eq!(fastest_at(&water), vec![0.75, 0.8]);
+    }
+
+    #[test]
+    fn in_3d_the_columns_are_dx_by_dx_and_z_is_a_wall_too() {
+        let q = |id: u64, x: f64, y: f64, z: f64| ParticleState {
+            id,
+            material: MaterialId(0),
+            x: DVec3::new(x, y, z),
+            v: DVec3::ZERO,
+            rho: 1000.0,
+            p: 0.0,
+            x0: DVec3::new(x, y, z),
+        };
+        let tank = Tank { width: 1.0, fill_height: 1.0, rho0: 1000.0, g: 10.0, breadth: Some(1.0) };
+        // four columns 0.5 x 0.5; the tops 0.9, 0.8, 0.7 and 0.95
+        let water =
+            vec![q(0, 0.25, 0.9, 0.25), q(1, 0.75, 0.8, 0.25), q(2, 0.25, 0.7, 0.75), q(3, 0.75, 0.95, 0.75)];
+        assert!((surface_spread(&water, &tank, 0.5) - 0.25).abs() < 1e-12);
+        assert!(through_walls(&water, &tank).is_empty());
+        assert_eq!(through_walls(&[q(7, 0.5, 0.5, 1.2)], &tank), vec![(7, vec![0.5, 0.5, 1.2])]);
+        // the 2D tank ignores z
+        let flat = Tank { breadth: None, ..tank };
+        assert!(through_walls(&[q(7, 0.5, 0.5, 1.2)], &flat).is_empty());
     }
 }
