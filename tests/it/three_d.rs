@@ -102,3 +102,67 @@ fn a_3d_file_is_built_as_3d_only() {
     let flat = common::load("hydrostatic.ron", &[]);
     assert!(scene3_from_scenario(&flat).is_err());
 }
+
+/// The dam break of `dam_break.ron` in 3D: the same column and tank, `width` across along a
+/// periodic z (the box wall open at both z faces), as text.
+fn periodic_dam_break_3d(width: f64) -> String {
+    format!(
+        r#"(
+    version: 1,
+    dimensions: 3,
+    name: "dam_break_periodic_3d",
+    resolution: (dx: 0.00365, h_over_dx: 1.3),
+    time: (end: 0.4, cfl: 0.25),
+    materials: {{ "water": Water(density: 1000.0, viscosity: 0.0, alpha: 0.02) }},
+    bodies: [(material: "water", shape: Box(min: (0.0, 0.0, 0.0), max: (0.146, 0.292, {width})))],
+    walls: [(
+        name: "tank",
+        surface: Box(min: (0.0, 0.0, 0.0), max: (0.584, 0.438, {width}), open: [YMax, ZMin, ZMax]),
+        model: Particles(layers: 3, no_slip: false),
+    )],
+    periodic: (z: (0.0, {width})),
+    domain: (min: (-0.05, -0.05, 0.0), max: (0.65, 1.2, {width})),
+    output: (every: 0.01, probe_every: 0.001),
+    probes: [Front(name: "front", origin: 0.0)],
+)"#
+    )
+}
+
+#[test]
+fn a_dam_break_periodic_across_runs_with_the_2d_front() {
+    // L/dx = 15 to T = t·√(2g/L) = 1.6 (the front half-way down the tank); 7 dx across, the
+    // shortest period the neighbour grid takes (2.5 supports of 2h = 2.6 dx)
+    let l: f64 = 0.146;
+    let dx = l / 15.0;
+    let tscale = (2.0 * 9.81 / l).sqrt();
+    let sets = [format!("resolution.dx={dx}"), format!("time.end={}", 1.6 / tscale)];
+    fn front<V: terrasph::engine::Vector>(sim: &mut Simulation<V>, tscale: f64, l: f64) -> Vec<(f64, f64)> {
+        sim.record_probes(0.02 / tscale);
+        sim.run(|_| true).unwrap();
+        sim.probe_history().iter().map(|r| (r[0] * tscale, r[1] / l)).collect()
+    }
+    let set_refs: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let flat = front(&mut common::build("dam_break.ron", &set_refs), tscale, l);
+    let s = terrasph::scenario::load_str(&periodic_dam_break_3d(7.0 * dx), "periodic_3d.ron", &sets).unwrap();
+    let mut sim = scene3_from_scenario(&s).unwrap().build().unwrap();
+    let deep = front(&mut sim, tscale, l);
+    let mut worst: f64 = 0.0;
+    // the 3D front at the 2D sample times (the two runs' steps differ a little)
+    let at = |t: f64| {
+        let k = deep.iter().position(|p| p.0 >= t).unwrap_or(deep.len() - 1).max(1);
+        let (a, b) = (deep[k - 1], deep[k]);
+        a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0)
+    };
+    let mut compared = 0;
+    for &(t, z2) in &flat {
+        if (0.7..=1.55).contains(&t) {
+            let z3 = at(t);
+            compared += 1;
+            eprintln!("T = {t:.2}: 2D Z = {z2:.4}, 3D Z = {z3:.4}, 3D/2D {:.4}", z3 / z2);
+            worst = worst.max((z3 / z2 - 1.0).abs());
+        }
+    }
+    eprintln!("worst |3D/2D - 1| = {:.2} % over {compared} samples", 100.0 * worst);
+    assert!(compared >= 30, "{compared} samples");
+    assert!(worst < 0.02, "the periodic 3D front departs from the 2D one by {:.2} %", 100.0 * worst);
+}

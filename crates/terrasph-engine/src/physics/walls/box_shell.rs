@@ -71,8 +71,9 @@ mod tests {
             assert!(*depth > 0.0 && *depth < (layers as f64 * 3f64.sqrt()) * dx);
         }
         // a face particle's normal is the face's, a corner's the diagonal
-        let floor =
-            pts.iter().find(|(p, ..)| (p.x - 0.15).abs() < 1e-9 && (p.z - 0.25).abs() < 1e-9 && p.y < 0.0);
+        let floor = pts.iter().find(|(p, ..)| {
+            (p.x - 0.15).abs() < 1e-9 && (p.z - 0.25).abs() < 1e-9 && (p.y + 0.05).abs() < 1e-9
+        });
         assert_eq!(floor.map(|f| (f.1, f.2)), Some((DVec3::Y, 0.05)));
         let corner = pts[0];
         assert!((corner.0 - DVec3::splat(-0.15)).length() < 1e-12);

@@ -7,11 +7,13 @@
 //!   Free slip.
 //! - [`motion`]: walls of either model moved by a prescribed motion (a gate, a piston).
 //! - [`box_shell`]: the particles of a 3D box wall, by voxels.
+//! - [`mesh_fill`]: the particles of a 3D wall from a closed triangle mesh, by signed distance.
 //! - [`checks`]: the watchdog's check that no particle went through a wall.
 
 pub mod box_shell;
 pub mod checks;
 pub mod geometry;
+pub mod mesh_fill;
 pub mod motion;
 pub mod particles;
 pub mod repulsive;
