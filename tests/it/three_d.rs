@@ -166,3 +166,62 @@ fn a_dam_break_periodic_across_runs_with_the_2d_front() {
     assert!(compared >= 30, "{compared} samples");
     assert!(worst < 0.02, "the periodic 3D front departs from the 2D one by {:.2} %", 100.0 * worst);
 }
+
+/// The 12 triangles of the box `[lo, hi]`.
+fn box_triangles(lo: [f64; 3], hi: [f64; 3]) -> Vec<terrasph_io::Triangle> {
+    let v = |i: usize| [[lo[0], hi[0]][i & 1], [lo[1], hi[1]][(i >> 1) & 1], [lo[2], hi[2]][i >> 2]];
+    let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+    quads.iter().flat_map(|q| [[v(q[0]), v(q[1]), v(q[2])], [v(q[0]), v(q[2]), v(q[3])]]).collect()
+}
+
+#[test]
+fn a_tank_from_an_stl_file_holds_the_water_as_the_box_wall_does() {
+    // still_water_3d.ron's tank, closed at the top, once as a box wall and once as an STL mesh
+    // in millimetres: the water's state after 120 steps is the same to round-off (measured
+    // 1.8e-12 m: the mesh lattice counts from its anchor, the box's from each face, so the
+    // walls' positions differ in their last bits). The mesh fill leaves out the shell's edge
+    // and corner points more than 3 dx from the box (220 of them here), which no water
+    // particle reaches.
+    let dir = std::env::temp_dir().join(format!("terrasph-stl-tank-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let stl = dir.join("tank_mm.stl");
+    terrasph_io::write_stl(&stl, &box_triangles([0.0; 3], [400.0, 600.0, 400.0])).unwrap();
+    let scene = std::fs::read_to_string(common::asset("still_water_3d.ron")).unwrap();
+    let as_mesh = scene.replace(
+        "surface: Box(min: (0.0, 0.0, 0.0), max: (0.4, 0.6, 0.4), open: [YMax])",
+        "surface: Mesh(file: \"tank_mm.stl\", fill: Outside, scale: 0.001)",
+    );
+    assert_ne!(as_mesh, scene);
+    std::fs::write(dir.join("tank.ron"), &as_mesh).unwrap();
+    let sets = vec!["resolution.dx=0.04".to_string()];
+    let mesh = terrasph::scenario::load(&dir.join("tank.ron"), &sets).unwrap();
+    let boxed = common::load("still_water_3d.ron", &["resolution.dx=0.04", "walls.0.surface.open=[]"]);
+    let run = |s: &terrasph::scenario::Scenario| {
+        let mut sim = scene3_from_scenario(s).unwrap().build().unwrap();
+        for _ in 0..120 {
+            sim.step().unwrap();
+        }
+        let water: Vec<_> = state_bits(&mut sim).into_iter().filter(|(id, _)| *id < 1000).collect();
+        (sim.particle_count(), water)
+    };
+    let (n_mesh, w_mesh) = run(&mesh);
+    let (n_box, w_box) = run(&boxed);
+    // the box shell 16 · 21 · 16 less the 10 · 15 · 10 inside, 3876 + 1000 water
+    eprintln!("mesh tank {n_mesh} particles, box tank {n_box}");
+    assert_eq!((n_mesh, n_box), (4656, 4876));
+    assert_eq!(w_mesh.len(), 1000);
+    let worst = w_mesh
+        .iter()
+        .zip(&w_box)
+        .map(|((_, a), (_, b))| {
+            (0..3).map(|k| (f64::from_bits(a[k]) - f64::from_bits(b[k])).abs()).fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    eprintln!("largest water position difference {worst:e} m");
+    assert!(worst < 1e-9, "the water moves differently in the mesh tank: {worst:e} m");
+    // the relative file was resolved from the scenario's folder
+    let terrasph::scenario::WallSurface::Mesh { file, .. } = mesh.walls[0].surface.as_ref().unwrap() else {
+        panic!("not a mesh wall")
+    };
+    assert!(std::path::Path::new(file).is_absolute() && file.ends_with("tank_mm.stl"), "{file}");
+}

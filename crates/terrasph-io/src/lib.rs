@@ -1,5 +1,6 @@
 //! Output for terrasph: particle frames as VTK XML (`.vtu` + `series.pvd`)
-//! and CSV, probe time series, and atomic JSON/file writes.
+//! and CSV, probe time series, and atomic JSON/file writes; and the one input format besides
+//! the scenario, triangle meshes from STL files ([`read_stl`]).
 //!
 //! The usual entry point is [`OutputDir`]: create it once per run, then call
 //! [`OutputDir::write_frame`] for every snapshot. Every file that is rewritten
@@ -16,6 +17,7 @@ mod frame;
 mod output_dir;
 mod pvd;
 mod series;
+mod stl;
 mod vtu;
 
 pub use atomic::{atomic_write, write_json};
@@ -25,4 +27,5 @@ pub use frame::{Field, FieldData, Frame, FrameError};
 pub use output_dir::{Formats, OutputDir};
 pub use pvd::{read_pvd, write_pvd};
 pub use series::CsvSeries;
+pub use stl::{Triangle, read_stl, write_stl};
 pub use vtu::{read_vtu_points, write_vtu};

@@ -31,10 +31,29 @@ pub fn ron_options() -> ron::Options {
 /// of the wrong type (with `file:line:column`),
 /// [`ScenarioError::Override`] for a bad override, and
 /// [`ScenarioError::Invalid`] listing every validation problem.
+///
+/// A relative path in the scenario (a mesh wall's `file`) is taken from the folder of `path`
+/// and replaced by that path, so the scenario a run records finds it from anywhere.
 pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ScenarioError> {
     let text = std::fs::read_to_string(path)
         .map_err(|source| ScenarioError::Read { path: path.to_path_buf(), source })?;
-    load_str(&text, &path.display().to_string(), overrides)
+    let folder = path.parent().unwrap_or(Path::new(""));
+    load_in(&text, &path.display().to_string(), overrides, folder)
+}
+
+/// Relative file paths of the scenario (mesh walls' `file`) made relative to `folder`, and
+/// absolute when `folder` can be resolved (a path that names no file is left for validation
+/// to report).
+fn resolve_files(s: &mut Scenario, folder: &Path) {
+    for w in &mut s.walls {
+        if let Some(crate::WallSurface::Mesh { file, .. }) = &mut w.surface
+            && Path::new(file.as_str()).is_relative()
+        {
+            let joined = folder.join(file.as_str());
+            let absolute = std::path::absolute(&joined).unwrap_or(joined);
+            *file = absolute.display().to_string();
+        }
+    }
 }
 
 /// Like [`load`], for a scenario already in memory; `source_name` labels
@@ -42,7 +61,18 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ScenarioError
 ///
 /// # Errors
 /// As [`load`], except [`ScenarioError::Read`].
+/// Relative file paths (a mesh wall's `file`) are taken from the current folder.
 pub fn load_str(text: &str, source_name: &str, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+    load_in(text, source_name, overrides, Path::new(""))
+}
+
+/// [`load_str`] with relative file paths taken from `folder`.
+fn load_in(
+    text: &str,
+    source_name: &str,
+    overrides: &[String],
+    folder: &Path,
+) -> Result<Scenario, ScenarioError> {
     let mut scenario = parse_str(text, source_name)?;
     // A preset replaces the knobs it names where it appears: in the file before any
     // override, in `--set numerics.preset=...` at that place in the sequence.
@@ -53,6 +83,7 @@ pub fn load_str(text: &str, source_name: &str, overrides: &[String]) -> Result<S
             crate::preset::apply_preset(&mut scenario);
         }
     }
+    resolve_files(&mut scenario, folder);
     validate(&scenario)
         .map_err(|problems| ScenarioError::Invalid { source_name: source_name.to_string(), problems })?;
     Ok(scenario)

@@ -521,6 +521,38 @@ pub enum WallSurface {
         #[serde(default)]
         open: Vec<Face>,
     },
+    /// A closed triangle mesh from an STL file (binary or ASCII): wall particles fill, by
+    /// signed distance, the lattice points on `fill`'s side of the surface within `layers` dx
+    /// of it, each with the normal towards its nearest surface point (GenCase's fill; no gap
+    /// at an edge, no overlap at a corner). The lattice is anchored at the mesh's bounding-box
+    /// minimum, like a `Box` body's: a body filling a container mesh's inside lines up with it.
+    Mesh {
+        /// The STL file. A relative path is taken from the scenario file's folder; the
+        /// `scenario.ron` of a run records it as an absolute path.
+        file: String,
+        /// Which side of the surface the wall particles fill.
+        fill: MeshFill,
+        /// Factor applied to the file's coordinates (0.001 for a file in millimetres).
+        /// Default: 1.
+        #[serde(default = "default_scale")]
+        scale: f64,
+        /// Translation added after scaling `(x, y, z)`, m. Default: none.
+        #[serde(default)]
+        offset: (f64, f64, f64),
+    },
+}
+
+fn default_scale() -> f64 {
+    1.0
+}
+
+/// Which side of a closed mesh its wall particles fill.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MeshFill {
+    /// Outside the surface: the mesh is a container (a tank, a channel), the fluid inside it.
+    Outside,
+    /// Inside the surface: the mesh is an obstacle (a block, a pier), the fluid around it.
+    Inside,
 }
 
 /// A solid boundary: a polyline of straight segments at any angle.

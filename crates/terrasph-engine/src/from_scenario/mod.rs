@@ -297,7 +297,7 @@ pub fn scene_of<V: Vector>(s: &sc::Scenario) -> Result<Scene<V>, BuildError> {
         }
     }
     // Walls: particle walls first, then repulsive ones (the order wall-force probes index).
-    let wall_index = walls::lay_walls(s, &mut scene);
+    let wall_index = walls::lay_walls(s, &mut scene)?;
     // Inflows and outlets.
     for (i, inflow) in s.inflows.iter().enumerate() {
         let (sc::Inflow::Nozzle { material, .. } | sc::Inflow::Reservoir { material, .. }) = inflow;

@@ -1,8 +1,10 @@
 //! A scenario's walls laid as the scene's wall particles and repulsive lines: 2D polylines,
 //! 3D box walls.
 
+use crate::ground::error::BuildError;
 use crate::physics::walls::box_shell::box_wall_particles;
 use crate::physics::walls::geometry::{fluid_sides, wall_particles_with_normals};
+use crate::physics::walls::mesh_fill::{FillSide, mesh_wall_particles};
 use crate::scene::{ParticleWallSpec, RepulsiveWallSpec, Scene};
 use glam::{DVec2, DVec3};
 use std::collections::HashMap;
@@ -18,10 +20,47 @@ pub(super) fn wall_name(w: usize, wall: &sc::Wall) -> String {
     if wall.name.is_empty() { format!("wall{w}") } else { wall.name.clone() }
 }
 
+/// The wall particles (position, normal into the fluid, depth) of a 3D wall's surface.
+fn surface_particles(
+    name: &str,
+    surface: &sc::WallSurface,
+    dx: f64,
+    layers: u32,
+) -> Result<Vec<(DVec3, DVec3, f64)>, BuildError> {
+    Ok(match surface {
+        sc::WallSurface::Box { min, max, open } => {
+            let mut faces = [(false, false); 3];
+            for f in open {
+                let (a, high) = f.axis_and_side();
+                if high { faces[a].1 = true } else { faces[a].0 = true }
+            }
+            let (lo, hi) = (DVec3::new(min.0, min.1, min.2), DVec3::new(max.0, max.1, max.2));
+            box_wall_particles(lo, hi, faces, dx, layers)
+        }
+        sc::WallSurface::Mesh { file, fill, scale, offset: (x, y, z) } => {
+            let mesh = sc::load_mesh(std::path::Path::new(file), *scale, [*x, *y, *z])
+                .map_err(|reason| BuildError::Mesh { wall: name.to_string(), reason })?;
+            let triangles: Vec<[DVec3; 3]> = mesh.iter().map(|t| t.map(DVec3::from)).collect();
+            let side = match fill {
+                sc::MeshFill::Outside => FillSide::Outside,
+                sc::MeshFill::Inside => FillSide::Inside,
+            };
+            let anchor = DVec3::from(sc::mesh_bounds(&mesh).0);
+            mesh_wall_particles(&triangles, side, anchor, dx, layers)
+        }
+    })
+}
+
 /// Lays every wall of `s` into `scene` (particle walls first, then repulsive ones, in file
 /// order) and returns each wall's index by name (the index wall-force probes and wall motions
 /// use).
-pub(super) fn lay_walls<V: Vector>(s: &sc::Scenario, scene: &mut Scene<V>) -> HashMap<String, usize> {
+///
+/// # Errors
+/// [`BuildError::Mesh`] when a mesh wall's file cannot be read.
+pub(super) fn lay_walls<V: Vector>(
+    s: &sc::Scenario,
+    scene: &mut Scene<V>,
+) -> Result<HashMap<String, usize>, BuildError> {
     let dx = s.resolution.dx;
     let has_soil = s.materials.values().any(|m| matches!(m, sc::Material::Soil(_)));
     let body_points: Vec<DVec2> = scene.particles.iter().map(|p| p.x.to3().truncate()).collect();
@@ -31,17 +70,11 @@ pub(super) fn lay_walls<V: Vector>(s: &sc::Scenario, scene: &mut Scene<V>) -> Ha
         let name = wall_name(w, wall);
         // the friction cap is for soil contact; water keeps its viscous shear
         let friction_angle = has_soil.then(|| wall.friction_angle.to_radians());
-        if let Some(sc::WallSurface::Box { min, max, open }) = &wall.surface {
+        if let Some(surface) = &wall.surface {
             let sc::WallModel::Particles { layers, no_slip } = wall.model else {
                 continue; // refused by validation: 3D walls are particle walls
             };
-            let mut faces = [(false, false); 3];
-            for f in open {
-                let (a, high) = f.axis_and_side();
-                if high { faces[a].1 = true } else { faces[a].0 = true }
-            }
-            let (lo, hi) = (DVec3::new(min.0, min.1, min.2), DVec3::new(max.0, max.1, max.2));
-            let laid = box_wall_particles(lo, hi, faces, dx, layers);
+            let laid = surface_particles(&name, surface, dx, layers)?;
             wall_index.insert(name.clone(), scene.particle_walls.len());
             scene.particle_walls.push(ParticleWallSpec {
                 name,
@@ -86,5 +119,5 @@ pub(super) fn lay_walls<V: Vector>(s: &sc::Scenario, scene: &mut Scene<V>) -> Ha
         spec.name = name;
         scene.repulsive_walls.push(spec);
     }
-    wall_index
+    Ok(wall_index)
 }

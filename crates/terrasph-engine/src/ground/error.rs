@@ -125,6 +125,14 @@ pub enum BuildError {
         /// The material.
         material: String,
     },
+    /// A mesh wall's file could not be read when the scene was built.
+    #[error("wall '{wall}': {reason}")]
+    Mesh {
+        /// The wall's name.
+        wall: String,
+        /// Why (the file's read or parse error).
+        reason: String,
+    },
     /// A scenario file converted into a scene of the other dimension.
     #[error(
         "the scenario is {file}D (dimensions: {file}) but is built as a {scene}D scene; \

@@ -3,6 +3,7 @@
 //!
 //! All lengths are in metres.
 
+pub mod mesh;
 pub mod solids;
 
 use crate::schema::Shape;

@@ -26,6 +26,20 @@ pub fn estimated_particles(s: &Scenario) -> f64 {
         }
     }
     for w in &s.walls {
+        if let Some(crate::WallSurface::Mesh { file, scale, offset: (x, y, z), .. }) = &w.surface {
+            // the surface times the layers; an unreadable file is reported by its own rule
+            if let Ok(mesh) = crate::load_mesh(std::path::Path::new(file), *scale, [*x, *y, *z]) {
+                let layers = match w.model {
+                    WallModel::Particles { layers, .. } => f64::from(layers),
+                    WallModel::Repulsive { .. } => 1.0,
+                };
+                let n = crate::mesh_area(&mesh) * layers / (dx * dx);
+                if n.is_finite() {
+                    total += n;
+                }
+            }
+            continue;
+        }
         if let Some(crate::WallSurface::Box { min, max, .. }) = &w.surface {
             let layers = match w.model {
                 WallModel::Particles { layers, .. } => f64::from(layers),

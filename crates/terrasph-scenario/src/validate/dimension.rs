@@ -181,7 +181,17 @@ impl Checker {
 
     /// A box wall's corners: finite, max > min on every axis; no face listed twice.
     fn wall_surface(&mut self, path: &str, surface: &WallSurface) {
-        let WallSurface::Box { min, max, open } = surface;
+        let (min, max, open) = match surface {
+            WallSurface::Box { min, max, open } => (min, max, open),
+            WallSurface::Mesh { file, scale, offset, .. } => {
+                let s = self.positive(&format!("{path}.scale"), "mesh scale", *scale, "");
+                let o = self.point(&format!("{path}.offset"), "mesh offset", *offset);
+                if s && o {
+                    self.mesh_file(&format!("{path}.file"), file, *scale, *offset);
+                }
+                return;
+            }
+        };
         let a = self.point(&format!("{path}.min"), "box wall min", *min);
         let b = self.point(&format!("{path}.max"), "box wall max", *max);
         if a && b && !(max.0 > min.0 && max.1 > min.1 && max.2 > min.2) {
@@ -199,6 +209,34 @@ impl Checker {
                     format!("face {f:?} is listed twice"),
                 );
             }
+        }
+    }
+
+    /// The mesh file reads, its coordinates are finite and its surface is closed (the
+    /// signed-distance fill needs an inside).
+    fn mesh_file(&mut self, path: &str, file: &str, scale: f64, (x, y, z): (f64, f64, f64)) {
+        let mesh = match crate::load_mesh(std::path::Path::new(file), scale, [x, y, z]) {
+            Ok(m) => m,
+            Err(e) => return self.push(path, "mesh file reads", format!("cannot read the wall's mesh: {e}")),
+        };
+        if !mesh.iter().flatten().flatten().all(|v| v.is_finite()) {
+            return self.push(
+                path,
+                "finite mesh",
+                format!("the mesh {file} has a vertex that is not finite"),
+            );
+        }
+        if let Some((a, b, n)) = crate::open_edge(&mesh) {
+            self.push(
+                path,
+                "closed mesh",
+                format!(
+                    "the mesh {file} is not closed: its edge {}–{} belongs to {n} triangle(s), not 2; \
+                     the wall fill needs a closed surface (an inside and an outside)",
+                    pt((a[0], a[1], a[2])),
+                    pt((b[0], b[1], b[2]))
+                ),
+            );
         }
     }
 }

@@ -127,7 +127,7 @@ impl Checker {
                     }
                     Some((blo, bhi))
                 }
-                None => None,
+                Some(WallSurface::Mesh { .. }) | None => None,
             })
             .collect();
         if !tanks.is_empty() && !tanks.iter().any(|t| inside(*t)) {

@@ -16,6 +16,7 @@ pub(super) fn walls_box(s: &Scenario, dx: Option<f64>) -> Option<(Point, Point)>
     let mut pts: Vec<Point> = s.walls.iter().flat_map(|w| w.points.iter().copied()).collect();
     for w in &s.walls {
         if let Some(crate::schema::WallSurface::Box { min, max, .. }) = &w.surface {
+            // (a mesh wall's extent is not read here: its file is checked by its own rule)
             pts.extend([(min.0, min.1), (max.0, max.1)]);
         }
     }

@@ -46,6 +46,7 @@ const MAXIMAL: &str = r#"(
         (name: "b", points: [(0.0, 0.0), (0.0, 1.0)], model: Repulsive(strength: 10.0),
          motion: Path(points: [(0.0, (0.0, 0.0)), (1.0, (0.1, 0.0))])),
         (name: "c", surface: Box(min: (0.0, 0.0, 0.0), max: (1.0, 1.0, 1.0), open: [YMax])),
+        (name: "d", surface: Mesh(file: "tank.stl", fill: Inside, scale: 0.001, offset: (0.0, 0.0, 0.0))),
     ],
     periodic: (x: (0.0, 1.0), y: (0.0, 1.0), z: (0.0, 1.0)),
     domain: (min: (-1.0, -1.0), max: (2.0, 2.0)),

@@ -139,3 +139,36 @@ fn solid_rules_and_placement() {
     let p = problems(&TANK_3D.replace("open: [YMax]", "open: [YMax, YMax]"));
     assert_eq!(single(&p, "walls[0].surface.open[1]"), "face YMax is listed twice");
 }
+
+#[test]
+fn a_mesh_wall_needs_a_readable_closed_file() {
+    let dir = std::env::temp_dir().join(format!("terrasph-mesh-rules-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let with_mesh = |file: &str, extra: &str| {
+        TANK_3D.replace(
+            "surface: Box(min: (0.0, 0.0, 0.0), max: (0.4, 0.6, 0.4), open: [YMax])",
+            &format!("surface: Mesh(file: \"{file}\", fill: Outside{extra})"),
+        )
+    };
+    let missing = dir.join("none.stl");
+    let p = problems(&with_mesh(&missing.display().to_string(), ""));
+    let m = single(&p, "walls[0].surface.file");
+    assert!(m.starts_with("cannot read the wall's mesh: ") && m.contains("none.stl"), "{m}");
+    // a tetrahedron without its last face is open
+    let (o, x, y, z) = ([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+    let open = dir.join("open.stl");
+    terrasph_io::write_stl(&open, &[[o, y, x], [o, x, z], [o, z, y]]).unwrap();
+    let p = problems(&with_mesh(&open.display().to_string(), ""));
+    let m = single(&p, "walls[0].surface.file");
+    assert!(m.contains("is not closed: its edge") && m.contains("belongs to 1 triangle(s), not 2"), "{m}");
+    let closed = dir.join("closed.stl");
+    terrasph_io::write_stl(&closed, &[[o, y, x], [o, x, z], [o, z, y], [x, y, z]]).unwrap();
+    let p = problems(&with_mesh(&closed.display().to_string(), ", scale: 0.0"));
+    assert_eq!(single(&p, "walls[0].surface.scale"), "mesh scale must be positive, got 0");
+    assert!(load_str(&with_mesh(&closed.display().to_string(), ", scale: 0.5"), "t.ron", &[]).is_ok());
+    // a relative path is taken from the scenario file's folder
+    std::fs::write(dir.join("tank.ron"), with_mesh("closed.stl", "")).unwrap();
+    let s = terrasph_scenario::load(&dir.join("tank.ron"), &[]).unwrap();
+    let Some(terrasph_scenario::WallSurface::Mesh { file, .. }) = &s.walls[0].surface else { panic!() };
+    assert_eq!(std::path::Path::new(file), std::path::absolute(&closed).unwrap());
+}
