@@ -225,3 +225,52 @@ fn a_tank_from_an_stl_file_holds_the_water_as_the_box_wall_does() {
     };
     assert!(std::path::Path::new(file).is_absolute() && file.ends_with("tank_mm.stl"), "{file}");
 }
+
+/// A 3D jet: a circular nozzle 4 cm across pointing down at 2 m/s into a box tank open at the
+/// top (dx = 1 cm).
+const JET_3D: &str = r#"(
+    version: 1,
+    dimensions: 3,
+    name: "jet3d",
+    resolution: (dx: 0.01),
+    time: (end: 0.06),
+    materials: { "water": Water(density: 1000.0) },
+    bodies: [(material: "water", shape: Box(min: (0.0, 0.0, 0.0), max: (0.12, 0.02, 0.12)))],
+    walls: [(surface: Box(min: (0.0, 0.0, 0.0), max: (0.12, 0.2, 0.12), open: [YMax]))],
+    output: (every: 0.01),
+    inflows: [Nozzle(name: "jet", material: "water", position: (0.06, 0.12, 0.06), direction: (0.0, -1.0, 0.0),
+                     width: 0.04, speed: 2.0)],
+)"#;
+
+#[test]
+fn a_circular_nozzle_in_3d_emits_its_mass_flux_the_same_on_one_and_two_threads() {
+    use terrasph::engine::inflow::Inflows;
+    let s = terrasph::scenario::load_str(JET_3D, "jet3d.ron", &[]).unwrap();
+    let run = || {
+        let mut sim = scene3_from_scenario(&s).unwrap().build().unwrap();
+        sim.run(|_| true).unwrap();
+        let n = sim.world.resource::<Inflows<DVec3>>().nozzles[0].clone();
+        (state_bits(&mut sim), n, *sim.world.resource::<EnergyBudget>(), sim.clock().time)
+    };
+    let (one, n, budget, t) = common::with_threads(1, run);
+    let (two, n2, budget2, _) = common::with_threads(2, run);
+    assert!(one == two, "3D jet states differ between 1 and 2 threads");
+    assert_eq!((n.emitted, budget), (n2.emitted, budget2));
+    // 4 × 4 lattice points at spacing W/4 in the disc of diameter W: the 12 within W/2
+    assert_eq!(n.across, 12);
+    let area = std::f64::consts::PI * 0.25 * 0.04 * 0.04;
+    assert!((n.mass * 12.0 - 1000.0 * 0.01 * area).abs() < 1e-12, "a row carries rho0 dx pi W²/4");
+    // the buffer's rows (filled at the first step) plus a row each time the newest one has
+    // moved dx after that: rho0 V A t less the row not yet born (under one) and the first
+    // step's travel V dt (the buffer is filled, not moved, then; V dt < dx / 10 here)
+    let row = 1000.0 * 0.01 * area;
+    let buffer = n.rows() as f64 * row;
+    let expected = buffer + 1000.0 * 2.0 * area * t;
+    eprintln!(
+        "3D jet: emitted {:.5} kg, rho0 V A t + buffer {expected:.5} kg (a row {row:.5} kg)",
+        n.emitted.mass
+    );
+    let short = expected - n.emitted.mass;
+    assert!(short >= 0.0 && short < 1.1 * row, "{} kg vs {expected} kg", n.emitted.mass);
+    assert!(n.released.mass > 0.0 && n.released.mass < n.emitted.mass);
+}

@@ -112,7 +112,9 @@ pub enum Inflow {
         position: Xyz,
         /// Direction of the jet `(dx, dy)`; normalised by the engine, must not be zero.
         direction: Xyz,
-        /// Width of the exit, m; at least 2 dx.
+        /// Width of the exit, m; at least 2 dx. In 3D the diameter of the circular exit
+        /// (rows: the lattice points of spacing W/n within W/2 of the centre, a row's volume
+        /// exactly dx π W²/4).
         width: f64,
         /// Jet speed, m/s; positive.
         speed: f64,

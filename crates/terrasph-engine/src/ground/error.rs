@@ -144,7 +144,7 @@ pub enum BuildError {
         /// The scene's dimension.
         scene: usize,
     },
-    /// A nozzle or reservoir in 3D.
+    /// A reservoir in 3D (nozzles are 2D and 3D).
     #[error("{kind} '{name}': {kind}s are 2D only")]
     InflowNot2D {
         /// `nozzle` or `reservoir`.

@@ -70,7 +70,7 @@ fn shape_name(shape: &Shape) -> &'static str {
 
 impl Checker {
     /// `dimensions` is 2 or 3, and every vector, shape and wall has it; what a 3D scene
-    /// cannot have yet (nozzles and reservoirs, repulsive walls, water-level and crater
+    /// cannot have yet (reservoirs, repulsive walls, water-level and crater
     /// probes, plugin sections, the plane-strain Mohr–Coulomb soil) is named.
     pub(super) fn dimension(&mut self, s: &Scenario) {
         let dim = match s.dimensions {
@@ -163,12 +163,13 @@ impl Checker {
                 }
             }
             for (i, inflow) in s.inflows.iter().enumerate() {
-                let kind = if matches!(inflow, Inflow::Nozzle { .. }) { "nozzles" } else { "reservoirs" };
-                self.push(
-                    format!("inflows[{i}]"),
-                    "inflows are 2D",
-                    format!("{kind} are 2D only for now; a 3D scene cannot have them yet"),
-                );
+                if matches!(inflow, Inflow::Reservoir { .. }) {
+                    self.push(
+                        format!("inflows[{i}]"),
+                        "reservoirs are 2D",
+                        "reservoirs are 2D only for now; a 3D scene cannot have them yet",
+                    );
+                }
             }
             for (i, p) in s.probes.iter().enumerate() {
                 let kind = match p {

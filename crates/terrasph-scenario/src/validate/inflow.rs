@@ -104,11 +104,13 @@ pub(crate) fn check(c: &mut Checker, s: &Scenario, dx: Option<f64>, wall_box: Op
         water_material(c, s, &format!("{base}.material"), material, inflow);
         match inflow {
             Inflow::Nozzle { position, direction, width, speed, start, stop, .. } => {
-                // inflows are 2D (a 3D scene's are refused by the dimension rules)
-                let (position, direction) = (&position.to_pair(), &direction.to_pair());
                 let pos_ok = c.point(&format!("{base}.position"), "nozzle position", *position);
                 let dir_ok = c.point(&format!("{base}.direction"), "nozzle direction", *direction);
-                let len = direction.0.hypot(direction.1);
+                let len = direction.to_array().iter().map(|v| v * v).sum::<f64>().sqrt();
+                // the placement rules below are the 2D ones, on (x, y) (a 3D nozzle's exit is
+                // checked against the walls' (x, y) box only)
+                let three_d = s.dimensions == 3;
+                let (position, direction) = (&position.to_pair(), &direction.to_pair());
                 let dir_ok = dir_ok
                     && if len > 0.0 {
                         true
@@ -173,6 +175,9 @@ pub(crate) fn check(c: &mut Checker, s: &Scenario, dx: Option<f64>, wall_box: Op
                     continue;
                 }
                 let d = (direction.0 / len, direction.1 / len);
+                if three_d && !(d.0.is_finite() && d.1.is_finite()) {
+                    continue;
+                }
                 if let Some(bb) = domain
                     && !contains_point(bb, *position)
                 {
@@ -205,7 +210,9 @@ pub(crate) fn check(c: &mut Checker, s: &Scenario, dx: Option<f64>, wall_box: Op
                         continue;
                     }
                 }
-                if let Some(dx) = dx {
+                if let Some(dx) = dx
+                    && !three_d
+                {
                     nozzle_walls(c, s, &base, *position, d, *width, dx, h_over_dx);
                 }
             }

@@ -8,6 +8,11 @@
 //! buffer each time the newest row has moved dx: the nozzle keeps the distance the newest row
 //! has moved (`offset`, in \[0, dx)) and adds V Δt every step, so the emitted mass flux is
 //! exactly ρ₀ V W per metre of thickness (to round-off), whatever the time step.
+//!
+//! In 3D the exit is the disc of diameter W across d: a row holds the points of the square
+//! lattice of spacing W/n (the same n) in the plane across d, centred on the exit, that lie
+//! within W/2 of its centre, N of them, each of mass m = ρ₀ dx (π W²/4)/N, so the row's volume
+//! is exactly dx π W²/4 and the mass flux ρ₀ V π W²/4.
 
 use super::FlowCount;
 use crate::ground::components::*;
@@ -54,8 +59,11 @@ pub struct Nozzle<V: Vector> {
     pub position: V,
     /// Unit direction d.
     pub direction: V,
-    /// Unit vector across the exit.
+    /// Unit vector across the exit (in 3D the first of the two across the disc).
     pub lateral: V,
+    /// The offsets of a row's particles from the row's centre \[m\]: along `lateral` in 2D, in
+    /// the disc across d in 3D.
+    pub offsets: Vec<V>,
     /// Width W \[m\].
     pub width: f64,
     /// Speed V \[m/s\].
@@ -68,9 +76,9 @@ pub struct Nozzle<V: Vector> {
     pub dx: f64,
     /// Buffer depth L \[m\].
     pub depth: f64,
-    /// Particles across a row.
+    /// Particles in a row.
     pub across: usize,
-    /// Mass of one particle m = ρ₀ dx W/n \[kg/m\] (2D).
+    /// Mass of one particle m = ρ₀ dx W/n \[kg/m\] (2D), ρ₀ dx (π W²/4)/N \[kg\] (3D).
     pub mass: f64,
     /// Reference density ρ₀ \[kg/m³\].
     pub rho0: f64,
@@ -91,7 +99,7 @@ pub struct Nozzle<V: Vector> {
 impl<V: Vector> Nozzle<V> {
     /// The run-time nozzle of `spec` at spacing `dx`, smoothing length `h`, reference density
     /// `rho0`, material `material`; `fall` is the exit's height above the lowest particle.
-    /// Errors: a zero direction, a 3D scene (nozzles are 2D).
+    /// Errors: a zero direction.
     pub fn new(
         spec: &NozzleSpec<V>,
         material: MaterialId,
@@ -100,18 +108,37 @@ impl<V: Vector> Nozzle<V> {
         rho0: f64,
         fall: f64,
     ) -> Result<Self, BuildError> {
-        if V::DIM != 2 {
-            return Err(BuildError::InflowNot2D { kind: "nozzle", name: spec.name.clone() });
-        }
         let len = spec.direction.length();
         if !(len > 0.0 && len.is_finite()) {
             return Err(BuildError::NozzleDirection(spec.name.clone()));
         }
         let d = spec.direction / len;
-        let mut lateral = V::ZERO;
-        lateral.set(0, -d.get(1));
-        lateral.set(1, d.get(0));
-        let across = ((spec.width / dx).round() as usize).max(2);
+        let n = ((spec.width / dx).round() as usize).max(2);
+        let spacing = spec.width / n as f64;
+        let at = |k: usize| -0.5 * spec.width + (k as f64 + 0.5) * spacing;
+        let (lateral, offsets, mass) = if V::DIM == 2 {
+            let mut lateral = V::ZERO;
+            lateral.set(0, -d.get(1));
+            lateral.set(1, d.get(0));
+            // ρ₀ × (dx × W/n): a row's volume is exactly dx W (2D, per metre of thickness)
+            (lateral, (0..n).map(|k| lateral * at(k)).collect::<Vec<V>>(), rho0 * dx * spec.width / n as f64)
+        } else {
+            // two unit vectors across d: e1 ⟂ d and the axis d is least along, e2 = d × e1
+            let d3 = d.to3();
+            let axis = (0..3).min_by(|&a, &b| d3[a].abs().total_cmp(&d3[b].abs())).unwrap_or(0);
+            let e1 = d3.cross(glam::DVec3::AXES[axis]).normalize();
+            let e2 = d3.cross(e1);
+            let r2 = 0.25 * spec.width * spec.width * (1.0 + 1e-12);
+            let offsets: Vec<V> = (0..n * n)
+                .map(|k| e1 * at(k % n) + e2 * at(k / n))
+                .filter(|o| o.length_squared() <= r2)
+                .map(V::from3)
+                .collect();
+            let area = std::f64::consts::PI * 0.25 * spec.width * spec.width;
+            let mass = rho0 * dx * area / offsets.len() as f64;
+            (V::from3(e1), offsets, mass)
+        };
+        let across = offsets.len();
         let rows = terrasph_scenario::nozzle_buffer_rows(h / dx);
         Ok(Nozzle {
             name: spec.name.clone(),
@@ -119,6 +146,7 @@ impl<V: Vector> Nozzle<V> {
             position: spec.position,
             direction: d,
             lateral,
+            offsets,
             width: spec.width,
             speed: spec.speed,
             start: spec.start,
@@ -126,8 +154,7 @@ impl<V: Vector> Nozzle<V> {
             dx,
             depth: rows as f64 * dx,
             across,
-            // ρ₀ × (dx × W/n): a row's volume is exactly dx W (2D, per metre of thickness)
-            mass: rho0 * dx * spec.width / across as f64,
+            mass,
             rho0,
             fall,
             offset: 0.0,
@@ -151,10 +178,7 @@ impl<V: Vector> Nozzle<V> {
     /// The points of a row `offset` ahead of the back of the buffer \[m\], across the exit.
     pub fn row(&self, offset: f64) -> impl Iterator<Item = V> + '_ {
         let back = self.position - self.direction * self.depth;
-        let spacing = self.width / self.across as f64;
-        (0..self.across).map(move |k| {
-            back + self.direction * offset + self.lateral * (-0.5 * self.width + (k as f64 + 0.5) * spacing)
-        })
+        self.offsets.iter().map(move |&o| back + self.direction * offset + o)
     }
 
     /// Every point the nozzle's buffer can hold (for the default domain) \[m\].
