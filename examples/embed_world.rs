@@ -31,6 +31,7 @@ fn main() {
     scene.add_box(water, DVec2::ZERO, DVec2::new(0.4, 0.4), DVec2::ZERO, true);
     scene.repulsive_walls.push(terrasph::engine::RepulsiveWallSpec {
         name: "box".into(),
+        panels: Vec::new(),
         segments: vec![
             // Half a spacing outside the water: its first rows sit r₀ = dx from the line,
             // where the repulsive force (Eq. 43) vanishes.

@@ -274,3 +274,27 @@ fn a_circular_nozzle_in_3d_emits_its_mass_flux_the_same_on_one_and_two_threads()
     assert!(short >= 0.0 && short < 1.1 * row, "{} kg vs {expected} kg", n.emitted.mass);
     assert!(n.released.mass > 0.0 && n.released.mass < n.emitted.mass);
 }
+
+#[test]
+fn a_repulsive_box_wall_holds_still_water_in_3d() {
+    // the ghost panels of Eq. 43 dx/2 behind each closed face: the tank of still_water_3d.ron
+    // as a repulsive wall at dx = 0.04 m, 0.5 s
+    let mut sim = build(&["walls.0.model=Repulsive()", "time.end=0.5"]);
+    assert_eq!(sim.particle_count(), 1000, "no wall particles: the ghosts are not particles");
+    sim.run(|_| true).unwrap();
+    let tank = Tank::CASE_1_3D;
+    let m = measure(&mut sim, &tank);
+    let vref = tank.speed_scale();
+    eprintln!(
+        "repulsive 3D tank at 0.5 s: vmax {:.2} % of sqrt(gH), worst band {:.2} % of rho0 g H",
+        100.0 * m.max_speed / vref,
+        100.0 * m.band_error
+    );
+    // It holds the water, but it is not case 1's boundary: measured at 0.5 s, the largest
+    // speed is 7.2 % of √(gH) (the 2D repulsive tank of hydrostatic.ron at 25 across: 3.0 %),
+    // and the band pressures are off by up to 49 % of ρ₀gH, layered next to the floor, where
+    // no wall particle fills the kernel (the paper's boundary does the same in 2D: p_mid 30 %
+    // low at 0.5 s). So it is checked for holding, not for pressure.
+    assert!(m.through_walls.is_empty(), "{:?}", &m.through_walls[..m.through_walls.len().min(3)]);
+    assert!(m.max_speed < 0.10 * vref, "vmax {:.2} % of sqrt(gH)", 100.0 * m.max_speed / vref);
+}

@@ -51,6 +51,28 @@ fn surface_particles(
     })
 }
 
+/// The ghost panels of a repulsive box wall: each closed face's rectangle moved dx/2 out of
+/// the box, as the 2D ghost line stands dx/2 behind its wall line (docs/physics.md, Solid
+/// boundary), so the first particle row starts r₀ = dx from the ghosts.
+fn box_ghost_panels<V: Vector>(min: [f64; 3], max: [f64; 3], open: &[sc::Face], dx: f64) -> Vec<(V, V, V)> {
+    let mut panels = Vec::new();
+    for a in 0..3 {
+        let (u, w) = ((a + 1) % 3, (a + 2) % 3);
+        for high in [false, true] {
+            if open.iter().any(|f| f.axis_and_side() == (a, high)) {
+                continue;
+            }
+            let mut corner = DVec3::from(min);
+            corner[a] = if high { max[a] + 0.5 * dx } else { min[a] - 0.5 * dx };
+            let (mut b, mut across) = (corner, DVec3::ZERO);
+            b[u] = max[u];
+            across[w] = max[w] - min[w];
+            panels.push((V::from3(corner), V::from3(b), V::from3(across)));
+        }
+    }
+    panels
+}
+
 /// Lays every wall of `s` into `scene` (particle walls first, then repulsive ones, in file
 /// order) and returns each wall's index by name (the index wall-force probes and wall motions
 /// use).
@@ -70,9 +92,18 @@ pub(super) fn lay_walls<V: Vector>(
         let name = wall_name(w, wall);
         // the friction cap is for soil contact; water keeps its viscous shear
         let friction_angle = has_soil.then(|| wall.friction_angle.to_radians());
+        if let (Some(sc::WallSurface::Box { min, max, open }), sc::WallModel::Repulsive { strength }) =
+            (&wall.surface, &wall.model)
+        {
+            let panels = box_ghost_panels::<V>([min.0, min.1, min.2], [max.0, max.1, max.2], open, dx);
+            let spec =
+                RepulsiveWallSpec { name: String::new(), segments: Vec::new(), panels, strength: *strength };
+            repulsive.push((name, spec));
+            continue;
+        }
         if let Some(surface) = &wall.surface {
             let sc::WallModel::Particles { layers, no_slip } = wall.model else {
-                continue; // refused by validation: 3D walls are particle walls
+                continue; // refused by validation: a mesh wall is a particle wall
             };
             let laid = surface_particles(&name, surface, dx, layers)?;
             wall_index.insert(name.clone(), scene.particle_walls.len());
@@ -110,7 +141,8 @@ pub(super) fn lay_walls<V: Vector>(
                         (lift(p[0] - n_fluid * (0.5 * dx)), lift(p[1] - n_fluid * (0.5 * dx)))
                     })
                     .collect();
-                repulsive.push((name, RepulsiveWallSpec { name: String::new(), segments, strength }));
+                let spec = RepulsiveWallSpec { name: String::new(), segments, panels: Vec::new(), strength };
+                repulsive.push((name, spec));
             }
         }
     }

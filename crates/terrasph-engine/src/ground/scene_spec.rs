@@ -162,6 +162,9 @@ pub struct RepulsiveWallSpec<V: Vector> {
     pub name: String,
     /// Ghost-line segments (a, b) \[m\].
     pub segments: Vec<(V, V)>,
+    /// 3D ghost panels (a, b, across): the parallelogram from `a` spanned by `b − a` and the
+    /// orthogonal `across` \[m\]. Default: none.
+    pub panels: Vec<(V, V, V)>,
     /// Strength D \[m²/s²\]; None: max(V², 5 g H) (docs/physics.md Fix).
     pub strength: Option<f64>,
 }

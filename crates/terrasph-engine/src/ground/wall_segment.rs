@@ -4,13 +4,17 @@
 
 use terrasph_core::{RepulsiveWall, Vector};
 
-/// One wall segment carrying ghost particles at spacing `spacing`, from `a` to `b`.
+/// One wall segment carrying ghost particles at spacing `spacing`, from `a` to `b`; in 3D a
+/// panel: the parallelogram spanned by `b − a` and `across` (orthogonal), ghosts on its
+/// lattice of that spacing.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RepulsiveSegment<V: Vector> {
     /// Start \[m\].
     pub a: V,
     /// End \[m\].
     pub b: V,
+    /// Second edge of a 3D panel, orthogonal to `b − a` \[m\]; zero for a line (2D).
+    pub across: V,
     /// Ghost spacing along the segment \[m\].
     pub spacing: f64,
     /// Force law.
@@ -22,8 +26,12 @@ pub struct RepulsiveSegment<V: Vector> {
 impl<V: Vector> RepulsiveSegment<V> {
     /// Acceleration of a particle at `x` from this segment's ghosts \[m/s²\]: Σ_k F(x − x_k)
     /// over ghosts x_k = a + k·spacing·t̂ within r₀ (Eq. 43).
+    /// For a panel, over its ghosts `a + k·spacing·t̂ + j·spacing·ŵ`.
     #[inline]
     pub fn accel(&self, x: V) -> V {
+        if self.across != V::ZERO {
+            return self.panel_accel(x);
+        }
         let ab = self.b - self.a;
         let len = ab.length();
         let t_hat = ab / len;
@@ -40,6 +48,35 @@ impl<V: Vector> RepulsiveSegment<V> {
             let g = self.a + t_hat * (k as f64 * self.spacing);
             let d = x - g;
             acc += d * self.law.factor(d.length_squared());
+        }
+        acc
+    }
+
+    /// [`Self::accel`] of a panel (Eq. 43 summed over its ghost lattice).
+    fn panel_accel(&self, x: V) -> V {
+        let r0 = self.law.r0;
+        let (ab, lw) = (self.b - self.a, self.across.length());
+        let lu = ab.length();
+        let (t_hat, w_hat) = (ab / lu, self.across / lw);
+        let rel = x - self.a;
+        let (t, s) = (rel.dot(t_hat), rel.dot(w_hat));
+        let normal = rel - t_hat * t - w_hat * s;
+        if t < -r0 || t > lu + r0 || s < -r0 || s > lw + r0 || normal.length_squared() >= r0 * r0 {
+            return V::ZERO;
+        }
+        let sp = self.spacing;
+        let range = |c: f64, len: f64| {
+            let n = (len / sp).round() as i64;
+            ((((c - r0) / sp).floor() as i64).max(0), (((c + r0) / sp).ceil() as i64).min(n))
+        };
+        let ((k0, k1), (j0, j1)) = (range(t, lu), range(s, lw));
+        let mut acc = V::ZERO;
+        for j in j0..=j1 {
+            let row = self.a + w_hat * (j as f64 * sp);
+            for k in k0..=k1 {
+                let d = x - (row + t_hat * (k as f64 * sp));
+                acc += d * self.law.factor(d.length_squared());
+            }
         }
         acc
     }

@@ -70,7 +70,7 @@ fn shape_name(shape: &Shape) -> &'static str {
 
 impl Checker {
     /// `dimensions` is 2 or 3, and every vector, shape and wall has it; what a 3D scene
-    /// cannot have yet (reservoirs, repulsive walls, water-level and crater
+    /// cannot have yet (reservoirs, repulsive mesh walls, water-level and crater
     /// probes, plugin sections, the plane-strain Mohr–Coulomb soil) is named.
     pub(super) fn dimension(&mut self, s: &Scenario) {
         let dim = match s.dimensions {
@@ -134,11 +134,13 @@ impl Checker {
                         );
                     }
                     self.wall_surface(&format!("{base}.surface"), surface);
-                    if matches!(w.model, WallModel::Repulsive { .. }) {
+                    if matches!(w.model, WallModel::Repulsive { .. })
+                        && matches!(surface, WallSurface::Mesh { .. })
+                    {
                         self.push(
                             format!("{base}.model"),
-                            "3D walls are particle walls",
-                            "repulsive walls are 2D only for now; a 3D wall is a Particles wall",
+                            "mesh walls are particle walls",
+                            "a mesh wall is a Particles wall for now; a repulsive 3D wall is a Box",
                         );
                     }
                 }

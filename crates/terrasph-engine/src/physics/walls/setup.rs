@@ -159,7 +159,8 @@ impl<V: Vector> WallSetup<V> {
         for (k, w) in scene.repulsive_walls.iter().enumerate() {
             let strength = w.strength.unwrap_or((v_typ * v_typ).max(5.0 * g * depth)).max(1e-12);
             let wi = n_particle_walls + k;
-            for &(rest_a, rest_b) in &w.segments {
+            let lines = w.segments.iter().map(|&(a, b)| (a, b, V::ZERO));
+            for (rest_a, rest_b, across) in lines.chain(w.panels.iter().copied()) {
                 if (rest_b - rest_a).length() <= 0.0 {
                     return Err(BuildError::ZeroSegment(w.name.clone()));
                 }
@@ -180,9 +181,14 @@ impl<V: Vector> WallSetup<V> {
                 }
                 state.points.push(a);
                 state.points.push(b);
+                if across != V::ZERO {
+                    state.points.push(a + across);
+                    state.points.push(b + across);
+                }
                 self.repulsive.segments.push(RepulsiveSegment {
                     a,
                     b,
+                    across,
                     spacing: 0.5 * dx,
                     law: RepulsiveWall { strength, r0: dx },
                     wall: wi,
