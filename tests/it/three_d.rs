@@ -298,3 +298,26 @@ fn a_repulsive_box_wall_holds_still_water_in_3d() {
     assert!(m.through_walls.is_empty(), "{:?}", &m.through_walls[..m.through_walls.len().min(3)]);
     assert!(m.max_speed < 0.10 * vref, "vmax {:.2} % of sqrt(gH)", 100.0 * m.max_speed / vref);
 }
+
+#[test]
+fn the_papers_jet_on_saturated_sand_runs_in_3d() {
+    // jet_3d.ron as shipped (dx = 2 cm) to 12 ms, 4 ms after the jet reaches the sand: clean
+    // (the watchdog and the energy budget pass), the sand set moving. The shipped 50 ms run:
+    // 5 652 steps, 43 s on 2 threads (README).
+    let s = common::load("jet_3d.ron", &["time.end=0.012"]);
+    let mut sim = scene3_from_scenario(&s).unwrap().build().unwrap();
+    assert_eq!(sim.particle_count(), 4000, "2 000 sand and 2 000 water particles superimposed");
+    sim.run(|_| true).unwrap();
+    assert!(sim.clock().time >= 0.012 - 1e-12);
+    let budget = *sim.world.resource::<EnergyBudget>();
+    assert!(budget.brought_in > 0.0 && budget.dissipated() >= 0.0, "{budget:?}");
+    let sand = sim.materials.iter().position(|m| m.name == "sand").unwrap();
+    let fastest_grain = sim
+        .particles()
+        .iter()
+        .filter(|p| p.material.0 as usize == sand)
+        .map(|p| p.v.length())
+        .fold(0.0, f64::max);
+    eprintln!("3D jet at 12 ms: fastest grain {fastest_grain:.3} m/s, brought in {:.2} J", budget.brought_in);
+    assert!(fastest_grain > 0.05, "the jet did not move the sand: {fastest_grain} m/s");
+}
