@@ -321,3 +321,86 @@ fn the_papers_jet_on_saturated_sand_runs_in_3d() {
     eprintln!("3D jet at 12 ms: fastest grain {fastest_grain:.3} m/s, brought in {:.2} J", budget.brought_in);
     assert!(fastest_grain > 0.05, "the jet did not move the sand: {fastest_grain} m/s");
 }
+
+/// Validation case 6 in 3D: saturated sand 0.1 m deep at rest, periodic along x and z (7 dx
+/// across, the shortest period the grid takes), on a held floor of both phases, dx = 1 cm.
+const SATURATED_COLUMN_3D: &str = r#"(
+    version: 1,
+    dimensions: 3,
+    name: "saturated_column_3d",
+    resolution: (dx: 0.01, h_over_dx: 1.3),
+    time: (end: 0.3, cfl: 0.25),
+    numerics: (density_diffusion: 0.1),
+    materials: {
+        "sand": Soil(density: 2650.0, youngs_modulus: 0.84e6, poisson_ratio: 0.3, cohesion: 0.0,
+                     friction_angle: 30.0, yield_criterion: DruckerPrager, porosity: 0.4, permeability: 1.0e-3),
+        "water": Water(density: 1000.0, alpha: 0.1),
+    },
+    bodies: [
+        (material: "sand", shape: Box(min: (0.0, 0.0, 0.0), max: (0.07, 0.1, 0.07))),
+        (material: "water", shape: Box(min: (0.0, 0.0, 0.0), max: (0.07, 0.1, 0.07))),
+        (material: "sand", shape: Box(min: (0.0, -0.03, 0.0), max: (0.07, 0.0, 0.07)), held: true, hydrostatic: false),
+        (material: "water", shape: Box(min: (0.0, -0.03, 0.0), max: (0.07, 0.0, 0.07)), held: true, hydrostatic: false),
+    ],
+    periodic: (x: (0.0, 0.07), z: (0.0, 0.07)),
+    domain: (min: (0.0, -0.05, 0.0), max: (0.07, 0.25, 0.07)),
+    output: (every: 0.05),
+)"#;
+
+/// A known miss, measured and left ignored (run it with `--ignored`): the 3D column splits its
+/// load between the phases wrongly near its base. At dx = 1 cm (10 rows): worst row of p_w
+/// 5.76 % of γ_w z_base (base 879 Pa against 933), of σ′_v 16.3 % (base 1073 Pa against 923);
+/// at dx = 5 mm (20 rows, 7 dx across): 9.0 % and 16.3 % (base 871 Pa against 958, 1101 Pa
+/// against 947), so it does not converge away. Their sum at the base is within 3.6 % of the
+/// total γ_w z + γ′ z: the water carries too little and the skeleton too much. The 2D case 6
+/// at 5 mm passes (4.1 %, 8.8 %). Cause not found yet (issue "3D scenes").
+#[test]
+#[ignore = "known miss: the 3D saturated column's p_w 5.8 % and sigma'_v 16 % off (case 6 asks 5 % and 10 %)"]
+fn a_saturated_column_at_rest_in_3d_carries_its_pore_pressure_and_effective_stress() {
+    let s = terrasph::scenario::load_str(
+        SATURATED_COLUMN_3D,
+        "saturated_column_3d.ron",
+        &["time.end=0.2".into()],
+    )
+    .unwrap();
+    let mut sim = scene3_from_scenario(&s).unwrap().build().unwrap();
+    assert!(sim.plugins.contains(&"seepage"), "{:?}", sim.plugins);
+    let (top, dx, n, rho_s, rho_w) = (0.1, 0.01, 0.4, 2650.0, 1000.0);
+    // the time average of the row profiles over 0.15-0.2 s, as case 6 in 2D
+    let (mut water, mut soil): (Vec<(f64, f64)>, Vec<(f64, f64)>) = (Vec::new(), Vec::new());
+    let mut snaps = 0.0;
+    for k in 0..=10 {
+        let t = 0.15 + 0.005 * k as f64;
+        while sim.clock().time < t - 1e-9 {
+            sim.step().unwrap();
+        }
+        let (w, so) = terrasph_validation::seepage::rows(&mut sim, dx);
+        if water.is_empty() {
+            (water, soil) = (vec![(0.0, 0.0); w.len()], vec![(0.0, 0.0); so.len()]);
+        }
+        for (acc, r) in water.iter_mut().zip(&w).chain(soil.iter_mut().zip(&so)) {
+            *acc = (acc.0 + r.0, acc.1 + r.1);
+        }
+        snaps += 1.0;
+    }
+    for r in water.iter_mut().chain(soil.iter_mut()) {
+        *r = (r.0 / snaps, r.1 / snaps);
+    }
+    let gamma_w = rho_w * 9.81;
+    let gamma_b = (1.0 - n) * (rho_s - rho_w) * 9.81;
+    let pw_base = gamma_w * (top - water[0].0);
+    let sv_base = gamma_b * (top - soil[0].0);
+    let pw_err = water.iter().map(|&(y, p)| (p - gamma_w * (top - y)).abs()).fold(0.0, f64::max) / pw_base;
+    let sv_err = soil.iter().map(|&(y, s)| (s - gamma_b * (top - y)).abs()).fold(0.0, f64::max) / sv_base;
+    eprintln!(
+        "3D case 6: base p_w = {:.1} Pa (gamma_w z = {pw_base:.1}), worst row {:.2} % of base; base sigma'_v = \
+         {:.1} Pa (gamma' z = {sv_base:.1}), worst row {:.2} % of base",
+        water[0].1,
+        100.0 * pw_err,
+        soil[0].1,
+        100.0 * sv_err
+    );
+    // the issue's tolerances, case 6's in 2D
+    assert!(pw_err < 0.05, "pore pressure off by {:.1} % of its base value", 100.0 * pw_err);
+    assert!(sv_err < 0.10, "effective stress off by {:.1} % of its base value", 100.0 * sv_err);
+}

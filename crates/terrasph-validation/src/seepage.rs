@@ -78,24 +78,28 @@ pub struct ColumnResult {
 
 /// Row averages (y \[m\], value \[Pa\]) by initial row of height `dx` \[m\], for water (p)
 /// and soil (σ′_v = p − σ_yy), skipping the held floor (y₀ < 0); materials: 0 = sand,
-/// 1 = water (sorted by name). Shared with the coarse case 6 in `tests/it/seepage.rs`.
-pub fn rows(sim: &mut Simulation<DVec2>, dx: f64) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
-    let mut q =
-        sim.world.query::<(&MaterialId, &Position<DVec2>, &InitialPosition<DVec2>, &Pressure, &Stress)>();
+/// 1 = water (sorted by name). Shared with the coarse case 6 in `tests/it/seepage.rs` and its
+/// 3D column in `tests/it/three_d.rs` (y up in both).
+pub fn rows<V: terrasph_engine::Vector>(
+    sim: &mut Simulation<V>,
+    dx: f64,
+) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+    let mut q = sim.world.query::<(&MaterialId, &Position<V>, &InitialPosition<V>, &Pressure, &Stress)>();
     let mut water = std::collections::BTreeMap::<i64, (f64, f64, f64)>::new();
     let mut soil = std::collections::BTreeMap::<i64, (f64, f64, f64)>::new();
     for (m, x, x0, p, s) in q.iter(&sim.world) {
-        if x0.0.y < 0.0 {
+        let (y, y0) = (x.0.get(1), x0.0.get(1));
+        if y0 < 0.0 {
             continue;
         }
-        let row = (x0.0.y / dx).floor() as i64;
+        let row = (y0 / dx).floor() as i64;
         let (map, value) = match m.0 {
             0 => (&mut soil, p.0 - s.0.yy),
             1 => (&mut water, p.0),
             _ => continue,
         };
         let e = map.entry(row).or_default();
-        *e = (e.0 + x.0.y, e.1 + value, e.2 + 1.0);
+        *e = (e.0 + y, e.1 + value, e.2 + 1.0);
     }
     let avg = |m: std::collections::BTreeMap<i64, (f64, f64, f64)>| {
         m.into_values().map(|(y, v, n)| (y / n, v / n)).collect::<Vec<_>>()
