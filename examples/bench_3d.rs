@@ -1,0 +1,69 @@
+//! The 3D benchmark: `dam_break_3d.ron` at a spacing that gives about N water particles (plus
+//! its box walls), stepped a fixed number of steps: particle-steps per second and peak bytes
+//! per particle (`VmHWM` of /proc/self/status, the whole process, scene building included).
+//!
+//! ```text
+//! cargo run --release --features examples --example bench_3d -- --water 100000 --threads 2
+//! ```
+//!
+//! Options: `--water N` water particles wanted (default 100 000), `--steps N` timed steps
+//! (default 10), `--warmup N` untimed steps first (default 2), `--threads N` (default 1).
+//! Run one size per process, so that the peak memory is that size's.
+
+use std::time::Instant;
+
+use terrasph::engine::from_scenario::scene3_from_scenario;
+
+fn status_bytes(field: &str) -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with(field))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+fn main() {
+    let (mut water, mut steps, mut warmup, mut threads) = (100_000usize, 10usize, 2usize, 1usize);
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        let mut value = |name: &str| it.next().unwrap_or_else(|| panic!("{name} needs a value"));
+        match flag.as_str() {
+            "--water" => water = value("--water").parse().expect("--water N"),
+            "--steps" => steps = value("--steps").parse().expect("--steps N"),
+            "--warmup" => warmup = value("--warmup").parse().expect("--warmup N"),
+            "--threads" => threads = value("--threads").parse().expect("--threads N"),
+            "-h" | "--help" => {
+                println!("bench_3d [--water N] [--steps N] [--warmup N] [--threads N]");
+                return;
+            }
+            other => panic!("unknown option {other} (try --help)"),
+        }
+    }
+    // the column is 0.3 m x 0.5 m x 0.3 m: dx = (0.045 m³ / N)^(1/3)
+    let dx = (0.045 / water as f64).cbrt();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/dam_break_3d.ron");
+    let sets = vec![format!("resolution.dx={dx}"), "time.end=10.0".into(), "output.every=100.0".into()];
+    let scenario = terrasph::scenario::load(&path, &sets).unwrap_or_else(|e| panic!("{e}"));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
+    pool.install(|| {
+        let mut sim =
+            scene3_from_scenario(&scenario).and_then(|s| s.build()).unwrap_or_else(|e| panic!("{e}"));
+        let n = sim.particle_count();
+        for _ in 0..warmup {
+            sim.step().unwrap_or_else(|e| panic!("{e}"));
+        }
+        let start = Instant::now();
+        for _ in 0..steps {
+            sim.step().unwrap_or_else(|e| panic!("{e}"));
+        }
+        let wall = start.elapsed().as_secs_f64();
+        let peak = status_bytes("VmHWM:").unwrap_or(0);
+        println!(
+            "3D dam break: dx = {dx:.5} m, {n} particles, {threads} thread(s), {steps} steps in {wall:.2} s: \
+             {:.3e} particle-steps/s, {:.0} ns per particle-step, peak {:.0} MiB = {:.0} B per particle",
+            (n * steps) as f64 / wall,
+            1e9 * wall / (n * steps) as f64,
+            peak as f64 / 1048576.0,
+            peak as f64 / n as f64
+        );
+    });
+}
