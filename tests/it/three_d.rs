@@ -405,3 +405,18 @@ fn a_saturated_column_at_rest_in_3d_carries_its_pore_pressure_and_effective_stre
     assert!(pw_err < 0.05, "pore pressure off by {:.1} % of its base value", 100.0 * pw_err);
     assert!(sv_err < 0.10, "effective stress off by {:.1} % of its base value", 100.0 * sv_err);
 }
+
+#[test]
+fn a_particle_through_a_3d_repulsive_panel_stops_the_run_with_its_name() {
+    // the repulsive 3D tank with a ghost strength far too weak for water thrown at the floor
+    // at 3 m/s: the watchdog names the particle and the panel it went through
+    let mut sim = build(&[
+        "walls.0.model=Repulsive(strength: 1e-6)",
+        "bodies.0.velocity=(0.0, -3.0, 0.0)",
+        "bodies.0.hydrostatic=false",
+        "time.end=0.2",
+    ]);
+    let e = sim.run(|_| true).unwrap_err().to_string();
+    assert!(e.contains("crossed a repulsive wall (particle ") && e.contains(" through the panel "), "{e}");
+    assert!(e.contains("Likely cause: the wall strength is too low"), "{e}");
+}

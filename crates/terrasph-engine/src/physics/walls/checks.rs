@@ -1,7 +1,7 @@
 //! The walls plugin's watchdog check (check 3 of `services/watchdog.rs`): a particle through
 //! a wall. Particle walls: more than [`WALL_TOLERANCE`] × dx behind the wall line of its
 //! nearest wall particle, every [`WALL_CHECK_EVERY`] steps; repulsive walls: its last move
-//! crossing a segment, in the segment's frame when the wall moves (every step, 2D).
+//! crossing a segment (2D) or a panel (3D), in the wall's frame when it moves (every step).
 
 use super::{RepulsiveWalls, WallMotions, WallParticleModel};
 use crate::ground::cache::ParticleCache;
@@ -26,6 +26,26 @@ pub fn crosses(p0: (f64, f64), p1: (f64, f64), a: (f64, f64), b: (f64, f64)) -> 
     let d3 = orient(p0, p1, a);
     let d4 = orient(p0, p1, b);
     d1 * d2 < 0.0 && d3 * d4 < 0.0
+}
+
+/// Whether segment p0→p1 crosses the 3D panel from `a` spanned by `b − a` and `across`
+/// (the two ends strictly on opposite sides of its plane, the crossing point inside it).
+pub fn crosses_panel(
+    p0: glam::DVec3,
+    p1: glam::DVec3,
+    a: glam::DVec3,
+    b: glam::DVec3,
+    across: glam::DVec3,
+) -> bool {
+    let (u, w) = (b - a, across);
+    let n = u.cross(w);
+    let (d0, d1) = ((p0 - a).dot(n), (p1 - a).dot(n));
+    if d0 * d1 >= 0.0 {
+        return false;
+    }
+    let hit = p0 + (p1 - p0) * (d0 / (d0 - d1)) - a;
+    let (t, s) = (hit.dot(u) / u.length_squared(), hit.dot(w) / w.length_squared());
+    (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&s)
 }
 
 /// System (`Integrate/Clock`, after `watchdog_checks`, before `energy_watchdog`): the wall
@@ -90,8 +110,8 @@ pub fn wall_checks<V: Vector>(
             return;
         }
     }
-    // 3b. Repulsive walls: the last move crossed a segment (2D).
-    if let Some(rep) = repulsive.as_ref().filter(|r| V::DIM == 2 && !r.segments.is_empty()) {
+    // 3b. Repulsive walls: the last move crossed a segment (2D) or a panel (3D).
+    if let Some(rep) = repulsive.as_ref().filter(|r| !r.segments.is_empty()) {
         let dt = clock.dt;
         let span = (0..V::DIM)
             .map(|a| config.domain_max.get(a) - config.domain_min.get(a))
@@ -120,7 +140,12 @@ pub fn wall_checks<V: Vector>(
                         None => (V::ZERO, V::ZERO),
                     };
                     let (a, b) = (s.a - d_eval(k), s.b - d_eval(k));
-                    crosses(xy(x.0 - step - d0), xy(x.0 - d1), xy(a), xy(b))
+                    let (p0, p1) = (x.0 - step - d0, x.0 - d1);
+                    if s.across == V::ZERO {
+                        crosses(xy(p0), xy(p1), xy(a), xy(b))
+                    } else {
+                        crosses_panel(p0.to3(), p1.to3(), a.to3(), b.to3(), s.across.to3())
+                    }
                 })
                 .map(|k| (id.0, k))
         });
@@ -131,11 +156,13 @@ pub fn wall_checks<V: Vector>(
             *status = RunStatus::Failed(RunFailure::new(
                 FailureKind::Wall,
                 format!(
-                    "{at}: particle(s) {} crossed a repulsive wall (particle {} through the segment {:?}-{:?}). Likely cause: the wall strength is too low for the impact speed or the time step too large (last dt = {:.3e} s, limited by {limit})",
+                    "{at}: particle(s) {} crossed a repulsive wall (particle {} through the {} {:?}-{:?}{}). Likely cause: the wall strength is too low for the impact speed or the time step too large (last dt = {:.3e} s, limited by {limit})",
                     ids_text(&ids),
                     crossed[0].0,
+                    if seg.across == V::ZERO { "segment" } else { "panel" },
                     seg.a,
                     seg.b,
+                    if seg.across == V::ZERO { String::new() } else { format!(" across {:?}", seg.across) },
                     clock.dt
                 ),
             ));
