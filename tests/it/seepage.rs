@@ -6,10 +6,6 @@ use crate::common;
 use glam::DVec2;
 use terrasph::engine::*;
 
-const G0: f64 = 9.81;
-
-use terrasph_validation::seepage::rows;
-
 /// Validation case 6, coarse: the 0.1 m saturated column at dx = 5 mm, the row profiles averaged
 /// over 0.15–0.2 s (11 snapshots 5 ms apart). Coarser lattices do not fit the 0.05 m period
 /// (8.3 mm: the neighbour grid needs a period of 0.054 m) or miss σ′_v (7.1 mm: 13.2 % over
@@ -21,39 +17,26 @@ use terrasph_validation::seepage::rows;
 fn case6_saturated_column_pore_pressure_and_effective_stress() {
     let mut sim = common::build("saturated_column.ron", &["time.end=0.2"]);
     assert!(sim.plugins.contains(&"seepage"), "{:?}", sim.plugins);
-    let (top, dx, n, rho_s, rho_w) = (0.1, 0.005, 0.4, 2650.0, 1000.0);
-    // time average of the row profiles over 0.15-0.2 s (11 snapshots)
-    let (mut water, mut soil) = (Vec::new(), Vec::new());
-    let mut snaps = 0.0;
+    let (top, dx) = (0.1, 0.005);
+    // the time average of the row profiles over 0.15-0.20 s (11 snapshots)
+    let mut average = terrasph_validation::seepage::RowAverage::default();
     for k in 0..=10 {
         let t = 0.15 + 0.005 * k as f64;
         while sim.clock().time < t - 1e-9 {
             sim.step().unwrap();
         }
-        let (w, s) = rows(&mut sim, dx);
-        if water.is_empty() {
-            (water, soil) = (vec![(0.0, 0.0); w.len()], vec![(0.0, 0.0); s.len()]);
-        }
-        for (acc, r) in water.iter_mut().zip(&w).chain(soil.iter_mut().zip(&s)) {
-            *acc = (acc.0 + r.0, acc.1 + r.1);
-        }
-        snaps += 1.0;
+        average.add(&mut sim, dx);
     }
-    for r in water.iter_mut().chain(soil.iter_mut()) {
-        *r = (r.0 / snaps, r.1 / snaps);
-    }
-    let gamma_w = rho_w * G0;
-    let gamma_b = (1.0 - n) * (rho_s - rho_w) * 9.81;
-    let pw_base = gamma_w * (top - water[0].0);
-    let sv_base = gamma_b * (top - soil[0].0);
-    let pw_err = water.iter().map(|&(y, p)| (p - gamma_w * (top - y)).abs()).fold(0.0, f64::max) / pw_base;
-    let sv_err = soil.iter().map(|&(y, s)| (s - gamma_b * (top - y)).abs()).fold(0.0, f64::max) / sv_base;
+    let r = average.column_result(top).unwrap();
+    let (pw_err, sv_err) = (r.pw_error, r.sv_error);
     eprintln!(
-        "case 6: base p_w = {:.1} Pa (gamma_w z = {pw_base:.1}), worst row error {:.2} % of base; \
-         base sigma'_v = {:.1} Pa (gamma' z = {sv_base:.1}), worst row error {:.2} % of base",
-        water[0].1,
+        "case 6: base p_w = {:.1} Pa (gamma_w z = {:.1}), worst row error {:.2} % of base; \
+         base sigma'_v = {:.1} Pa (gamma' z = {:.1}), worst row error {:.2} % of base",
+        r.pw_base.0,
+        r.pw_base.1,
         100.0 * pw_err,
-        soil[0].1,
+        r.sv_base.0,
+        r.sv_base.1,
         100.0 * sv_err
     );
     assert!(pw_err < 0.05, "pore pressure off by {:.1} % of its base value", 100.0 * pw_err);

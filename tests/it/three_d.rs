@@ -366,39 +366,26 @@ fn a_saturated_column_at_rest_in_3d_carries_its_pore_pressure_and_effective_stre
     .unwrap();
     let mut sim = scene3_from_scenario(&s).unwrap().build().unwrap();
     assert!(sim.plugins.contains(&"seepage"), "{:?}", sim.plugins);
-    let (top, dx, n, rho_s, rho_w) = (0.1, 0.01, 0.4, 2650.0, 1000.0);
-    // the time average of the row profiles over 0.55-0.6 s (case 6 in 2D: 0.15-0.2 s)
-    let (mut water, mut soil): (Vec<(f64, f64)>, Vec<(f64, f64)>) = (Vec::new(), Vec::new());
-    let mut snaps = 0.0;
+    let (top, dx) = (0.1, 0.01);
+    // the time average of the row profiles over 0.55-0.60 s (11 snapshots)
+    let mut average = terrasph_validation::seepage::RowAverage::default();
     for k in 0..=10 {
         let t = 0.55 + 0.005 * k as f64;
         while sim.clock().time < t - 1e-9 {
             sim.step().unwrap();
         }
-        let (w, so) = terrasph_validation::seepage::rows(&mut sim, dx);
-        if water.is_empty() {
-            (water, soil) = (vec![(0.0, 0.0); w.len()], vec![(0.0, 0.0); so.len()]);
-        }
-        for (acc, r) in water.iter_mut().zip(&w).chain(soil.iter_mut().zip(&so)) {
-            *acc = (acc.0 + r.0, acc.1 + r.1);
-        }
-        snaps += 1.0;
+        average.add(&mut sim, dx);
     }
-    for r in water.iter_mut().chain(soil.iter_mut()) {
-        *r = (r.0 / snaps, r.1 / snaps);
-    }
-    let gamma_w = rho_w * 9.81;
-    let gamma_b = (1.0 - n) * (rho_s - rho_w) * 9.81;
-    let pw_base = gamma_w * (top - water[0].0);
-    let sv_base = gamma_b * (top - soil[0].0);
-    let pw_err = water.iter().map(|&(y, p)| (p - gamma_w * (top - y)).abs()).fold(0.0, f64::max) / pw_base;
-    let sv_err = soil.iter().map(|&(y, s)| (s - gamma_b * (top - y)).abs()).fold(0.0, f64::max) / sv_base;
+    let r = average.column_result(top).unwrap();
+    let (pw_err, sv_err) = (r.pw_error, r.sv_error);
     eprintln!(
-        "3D case 6: base p_w = {:.1} Pa (gamma_w z = {pw_base:.1}), worst row {:.2} % of base; base sigma'_v = \
-         {:.1} Pa (gamma' z = {sv_base:.1}), worst row {:.2} % of base",
-        water[0].1,
+        "3D case 6: base p_w = {:.1} Pa (gamma_w z = {:.1}), worst row {:.2} % of base; base sigma'_v = \
+         {:.1} Pa (gamma' z = {:.1}), worst row {:.2} % of base",
+        r.pw_base.0,
+        r.pw_base.1,
         100.0 * pw_err,
-        soil[0].1,
+        r.sv_base.0,
+        r.sv_base.1,
         100.0 * sv_err
     );
     // the issue's tolerances, case 6's in 2D

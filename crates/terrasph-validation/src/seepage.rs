@@ -107,6 +107,61 @@ pub fn rows<V: terrasph_engine::Vector>(
     (avg(water), avg(soil))
 }
 
+/// The row profiles of case 6 ([`rows`]) summed over snapshots, then averaged and compared with
+/// γ_w z and γ′ z. Shared by `terrasph validate seepage` and the coarse tests (2D in
+/// `tests/it/seepage.rs`, 3D in `tests/it/three_d.rs`).
+#[derive(Clone, Debug, Default)]
+pub struct RowAverage {
+    water: Vec<(f64, f64)>,
+    soil: Vec<(f64, f64)>,
+    snaps: f64,
+}
+
+impl RowAverage {
+    /// Adds the current state's rows of spacing `dx` \[m\].
+    pub fn add<V: terrasph_engine::Vector>(&mut self, sim: &mut Simulation<V>, dx: f64) {
+        let (w, so) = rows(sim, dx);
+        if self.water.is_empty() {
+            (self.water, self.soil) = (vec![(0.0, 0.0); w.len()], vec![(0.0, 0.0); so.len()]);
+        }
+        for (acc, r) in self.water.iter_mut().zip(&w).chain(self.soil.iter_mut().zip(&so)) {
+            *acc = (acc.0 + r.0, acc.1 + r.1);
+        }
+        self.snaps += 1.0;
+    }
+
+    /// Snapshots added.
+    pub fn snapshots(&self) -> usize {
+        self.snaps as usize
+    }
+
+    /// The averaged rows against γ_w (top − y) and γ′ (top − y), `top` the column's surface
+    /// \[m\]; None before any snapshot.
+    pub fn column_result(&self, top: f64) -> Option<ColumnResult> {
+        if self.snaps == 0.0 || self.water.is_empty() || self.soil.is_empty() {
+            return None;
+        }
+        let avg =
+            |v: &[(f64, f64)]| v.iter().map(|r| (r.0 / self.snaps, r.1 / self.snaps)).collect::<Vec<_>>();
+        let (water, soil) = (avg(&self.water), avg(&self.soil));
+        let gamma_w = RHO_W * G0;
+        let gamma_b = (1.0 - N) * (RHO_S - RHO_W) * 9.81;
+        let pw_ref = gamma_w * (top - water[0].0);
+        let sv_ref = gamma_b * (top - soil[0].0);
+        let pw_error =
+            water.iter().map(|&(y, p)| (p - gamma_w * (top - y)).abs()).fold(0.0, f64::max) / pw_ref;
+        let sv_error =
+            soil.iter().map(|&(y, s)| (s - gamma_b * (top - y)).abs()).fold(0.0, f64::max) / sv_ref;
+        Some(ColumnResult {
+            pw_base: (water[0].1, pw_ref),
+            pw_error,
+            sv_base: (soil[0].1, sv_ref),
+            sv_error,
+            rows: water.iter().zip(&soil).map(|(w, s)| (w.0, w.1, s.1)).collect(),
+        })
+    }
+}
+
 fn column(progress: &mut dyn FnMut(Event<'_>)) -> Result<(ColumnResult, RunInfo), ValidationError> {
     let spec = RunSpec {
         label: "case 6, dx = 2.5 mm".into(),
@@ -114,41 +169,15 @@ fn column(progress: &mut dyn FnMut(Event<'_>)) -> Result<(ColumnResult, RunInfo)
         sets: vec![format!("resolution.dx={DX}"), "output.every=10.0".into()],
     };
     let mut sim = spec.build()?;
-    let top = 0.1;
-    let (mut water, mut soil): (Vec<(f64, f64)>, Vec<(f64, f64)>) = (Vec::new(), Vec::new());
-    let mut snaps = 0.0;
+    let mut average = RowAverage::default();
     let info = spec.run_sampled(Case::Seepage, &mut sim, progress, 0.01, &mut |s| {
-        if s.clock().time < 0.2 - 1e-9 {
-            return;
+        if s.clock().time >= 0.2 - 1e-9 {
+            average.add(s, DX);
         }
-        let (w, so) = rows(s, DX);
-        if water.is_empty() {
-            (water, soil) = (vec![(0.0, 0.0); w.len()], vec![(0.0, 0.0); so.len()]);
-        }
-        for (acc, r) in water.iter_mut().zip(&w).chain(soil.iter_mut().zip(&so)) {
-            *acc = (acc.0 + r.0, acc.1 + r.1);
-        }
-        snaps += 1.0;
     })?;
-    if snaps == 0.0 {
-        return Err(ValidationError::Setup("case 6: no sample after t = 0.2 s".into()));
-    }
-    for r in water.iter_mut().chain(soil.iter_mut()) {
-        *r = (r.0 / snaps, r.1 / snaps);
-    }
-    let gamma_w = RHO_W * G0;
-    let gamma_b = (1.0 - N) * (RHO_S - RHO_W) * 9.81;
-    let pw_ref = gamma_w * (top - water[0].0);
-    let sv_ref = gamma_b * (top - soil[0].0);
-    let pw_error = water.iter().map(|&(y, p)| (p - gamma_w * (top - y)).abs()).fold(0.0, f64::max) / pw_ref;
-    let sv_error = soil.iter().map(|&(y, s)| (s - gamma_b * (top - y)).abs()).fold(0.0, f64::max) / sv_ref;
-    let result = ColumnResult {
-        pw_base: (water[0].1, pw_ref),
-        pw_error,
-        sv_base: (soil[0].1, sv_ref),
-        sv_error,
-        rows: water.iter().zip(&soil).map(|(w, s)| (w.0, w.1, s.1)).collect(),
-    };
+    let result = average
+        .column_result(0.1)
+        .ok_or_else(|| ValidationError::Setup("case 6: no sample after t = 0.2 s".into()))?;
     Ok((result, info))
 }
 
