@@ -1,10 +1,12 @@
 //! Scenario file → [`Scene`]: a 2D file (`dimensions: 2`, the default; plane strain) into a
 //! `Scene<DVec2>`, a 3D one into a `Scene<DVec3>`, by one generic conversion.
 //!
-//! Walls ([`walls`]): in 2D, `Particles` walls get `layers` rows of wall particles behind the
-//! wall line, on the side away from the bodies, and `Repulsive` walls a ghost line dx/2 behind
-//! it, so the first row of particles starts r₀ = dx from it (docs/physics.md, Solid boundary);
-//! in 3D, a box wall gets the shell of `layers` particles outside its closed faces.
+//! Walls (`from_scenario/walls.rs`): in 2D, `Particles` walls get `layers` rows of wall
+//! particles behind the wall line, on the side away from the bodies, and `Repulsive` walls a
+//! ghost line dx/2 behind it, so the first row of particles starts r₀ = dx from it
+//! (docs/physics.md, Solid boundary). In 3D a box wall gets the shell of `layers` particles
+//! outside its closed faces, or ghost panels dx/2 behind them; a mesh wall the particles within
+//! `layers` dx of its surface.
 
 mod walls;
 
