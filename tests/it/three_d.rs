@@ -1,6 +1,9 @@
 //! 3D scenes from files (issue "3D scenes"): the shipped `still_water_3d.ron` at a coarse
-//! spacing, measured as validation case 1 is in 2D; its runs bit for bit on 1 and 2 threads
-//! and across a checkpoint; the CSV frame with z.
+//! spacing, measured as validation case 1 is in 2D, and its runs bit for bit on 1 and 2 threads
+//! and across a checkpoint; a dam break periodic across against the 2D one; a tank from an STL
+//! file against the box wall; a circular nozzle's flux; the repulsive box wall and the
+//! watchdog's panel check; the jet of `jet_3d.ron`; case 6's saturated column in 3D (slow,
+//! ignored). Figures: validation/README.md.
 
 use crate::common;
 
