@@ -410,3 +410,25 @@ fn a_particle_through_a_3d_repulsive_panel_stops_the_run_with_its_name() {
     assert!(e.contains("crossed a repulsive wall (particle ") && e.contains(" through the panel "), "{e}");
     assert!(e.contains("Likely cause: the wall strength is too low"), "{e}");
 }
+
+#[test]
+fn a_3d_box_wall_moves_with_its_prescribed_translation() {
+    // the tank of still_water_3d.ron carried 1 mm along x and 2 mm along z over 20 ms, then
+    // at rest: every wall particle ends exactly that far from where it started
+    let mut sim = build(&[
+        "walls.0.motion=Translate(velocity: (0.05, 0.0, 0.1), start: 0.0, stop: 0.02)",
+        "time.end=0.03",
+    ]);
+    let start: std::collections::HashMap<u64, DVec3> =
+        sim.particles().iter().filter(|p| p.id >= 1000).map(|p| (p.id, p.x)).collect();
+    assert_eq!(start.len(), 3108);
+    sim.run(|_| true).unwrap();
+    let moved = DVec3::new(0.001, 0.0, 0.002);
+    let worst = sim
+        .particles()
+        .iter()
+        .filter(|p| p.id >= 1000)
+        .map(|p| (p.x - start[&p.id] - moved).length())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12, "a wall particle is {worst:e} m off its prescribed place");
+}

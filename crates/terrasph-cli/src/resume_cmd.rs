@@ -48,6 +48,18 @@ fn resume_in<V: CliDimension>(
     }
     sim.restore(&ckpt)
         .map_err(|reason| CliError::bad_input(CheckpointError::Mismatch { path: path.clone(), reason }))?;
+    if args.png {
+        // the frames written from here on, drawn as a fresh run draws them (the view fixed by
+        // the first of them)
+        crate::render_cmd::attach_png_sink(
+            &mut sim,
+            dir,
+            &args.colour_by,
+            scenario.resolution.dx,
+            args.view,
+            args.slice,
+        )?;
+    }
     sim.resume_output(dir, output_formats(scenario), output_plan(scenario), &ckpt)
         .context("cannot reopen the output folder")
         .map_err(CliError::bad_input)?;

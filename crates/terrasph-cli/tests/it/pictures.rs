@@ -244,3 +244,32 @@ fn run_png_refuses_a_3d_view_of_a_2d_run() {
     assert!(!dir.join("png/frame_000000.png").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_resumed_run_draws_its_frames_with_png() {
+    // a run with checkpoints and no pictures, then `--resume --png`: the frames written after
+    // the checkpoint are drawn (before, --png was silently ignored on resume)
+    let dir = temp_dir("resume-png");
+    let s = |x: &str| std::ffi::OsString::from(x);
+    let run = terrasph(&[
+        &s("run"),
+        hydrostatic().as_os_str(),
+        &s("--out"),
+        dir.as_os_str(),
+        &s("--set"),
+        &s("time.end=0.1"),
+        &s("--set"),
+        &s("resolution.dx=0.05"),
+        &s("--set"),
+        &s("output.every=0.05"),
+        &s("--checkpoint-every"),
+        &s("0.05"),
+        &s("-q"),
+    ]);
+    assert_ok(&run);
+    assert!(!dir.join("png").exists());
+    let resumed = terrasph(&[&s("run"), &s("--resume"), dir.as_os_str(), &s("--png"), &s("-q")]);
+    assert_ok(&resumed);
+    let drawn: Vec<_> = std::fs::read_dir(dir.join("png")).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(!drawn.is_empty() && drawn.iter().all(|n| n != "frame_000000.png"), "{drawn:?}");
+}
