@@ -432,3 +432,36 @@ fn a_3d_box_wall_moves_with_its_prescribed_translation() {
         .fold(0.0, f64::max);
     assert!(worst < 1e-12, "a wall particle is {worst:e} m off its prescribed place");
 }
+
+#[test]
+fn a_3d_reservoir_fills_its_region_to_the_level_in_whole_layers() {
+    // a 0.1 m square column of water 5 cm deep; the reservoir over it holds 10 cm: it adds
+    // layers of 10 x 10 particles of rho0 dx³ until the surface is within dx of the level
+    let text = r#"(
+    version: 1,
+    dimensions: 3,
+    name: "reservoir3d",
+    resolution: (dx: 0.01),
+    time: (end: 0.15),
+    materials: { "water": Water(density: 1000.0, alpha: 0.05) },
+    bodies: [(material: "water", shape: Box(min: (0.0, 0.0, 0.0), max: (0.1, 0.05, 0.1)))],
+    walls: [(surface: Box(min: (0.0, 0.0, 0.0), max: (0.1, 0.3, 0.1), open: [YMax]))],
+    output: (every: 0.05),
+    inflows: [Reservoir(name: "head", material: "water", region: (min: (0.0, 0.0, 0.0), max: (0.1, 0.25, 0.1)),
+                        level: 0.1)],
+)"#;
+    use terrasph::engine::inflow::Inflows;
+    let s = terrasph::scenario::load_str(text, "reservoir3d.ron", &[]).unwrap();
+    let mut sim = scene3_from_scenario(&s).unwrap().build().unwrap();
+    sim.run(|_| true).unwrap();
+    let r = sim.world.resource::<Inflows<DVec3>>().reservoirs[0].clone();
+    let layers = r.emitted.particles as f64 / 100.0;
+    eprintln!("3D reservoir: {} particles added ({layers} layers)", r.emitted.particles);
+    assert!(r.emitted.particles > 0 && r.emitted.particles.is_multiple_of(100), "{}", r.emitted.particles);
+    assert!((r.mass - 1000.0 * 1e-6).abs() < 1e-15, "a particle carries rho0 dx³");
+    let ps = sim.particles();
+    let water: Vec<_> = ps.iter().filter(|p| !sim.is_boundary(p.material)).collect();
+    assert_eq!(water.len(), 500 + 500, "the 5 cm of water and the 5 layers added");
+    let top = water.iter().map(|p| p.x.y).fold(f64::NEG_INFINITY, f64::max);
+    assert!(top + 0.005 > 0.1 - 0.01 && top < 0.1 + 0.01, "surface {top} m, level 0.1 m");
+}

@@ -144,14 +144,6 @@ pub enum BuildError {
         /// The scene's dimension.
         scene: usize,
     },
-    /// A reservoir in 3D (nozzles are 2D and 3D).
-    #[error("{kind} '{name}': {kind}s are 2D only")]
-    InflowNot2D {
-        /// `nozzle` or `reservoir`.
-        kind: &'static str,
-        /// Its name.
-        name: String,
-    },
     /// A nozzle without a direction.
     #[error("nozzle '{0}': the direction must not be zero")]
     NozzleDirection(String),

@@ -70,7 +70,7 @@ fn shape_name(shape: &Shape) -> &'static str {
 
 impl Checker {
     /// `dimensions` is 2 or 3, and every vector, shape and wall has it; what a 3D scene
-    /// cannot have yet (reservoirs, repulsive mesh walls, water-level and crater
+    /// cannot have yet (repulsive mesh walls, water-level and crater
     /// probes, plugin sections, the plane-strain Mohr–Coulomb soil) is named.
     pub(super) fn dimension(&mut self, s: &Scenario) {
         let dim = match s.dimensions {
@@ -161,15 +161,6 @@ impl Checker {
                         "the Mohr–Coulomb criterion here is the plane-strain form (Eq. 34 in the x–y \
                          plane; docs/physics.md); a 3D scene's soil needs yield_criterion: \
                          DruckerPrager (matched to the same c and φ)",
-                    );
-                }
-            }
-            for (i, inflow) in s.inflows.iter().enumerate() {
-                if matches!(inflow, Inflow::Reservoir { .. }) {
-                    self.push(
-                        format!("inflows[{i}]"),
-                        "reservoirs are 2D",
-                        "reservoirs are 2D only for now; a 3D scene cannot have them yet",
                     );
                 }
             }

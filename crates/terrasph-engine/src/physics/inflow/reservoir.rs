@@ -1,5 +1,6 @@
 //! A constant-head reservoir: the free surface of the water in a region is held within dx of a
-//! level by adding rows of particles at rest on top of it.
+//! level by adding rows of particles at rest on top of it (in 3D layers, across the region's
+//! x–z extent).
 
 use super::FlowCount;
 use crate::ground::components::MaterialId;
@@ -36,7 +37,7 @@ pub struct Reservoir<V: Vector> {
     pub level: f64,
     /// Spacing dx \[m\].
     pub dx: f64,
-    /// Mass of a particle ρ₀ dx² \[kg/m\] (2D).
+    /// Mass of a particle ρ₀ dx² \[kg/m\] (2D), ρ₀ dx³ \[kg\] (3D).
     pub mass: f64,
     /// Reference density ρ₀ \[kg/m³\].
     pub rho0: f64,
@@ -45,16 +46,14 @@ pub struct Reservoir<V: Vector> {
 }
 
 impl<V: Vector> Reservoir<V> {
-    /// The run-time reservoir of `spec` (2D only).
+    /// The run-time reservoir of `spec`.
     pub fn new(
         spec: &ReservoirSpec<V>,
         material: MaterialId,
         dx: f64,
         rho0: f64,
     ) -> Result<Self, BuildError> {
-        if V::DIM != 2 {
-            return Err(BuildError::InflowNot2D { kind: "reservoir", name: spec.name.clone() });
-        }
+        let mass = if V::DIM == 2 { rho0 * dx * dx } else { rho0 * dx * dx * dx };
         Ok(Reservoir {
             name: spec.name.clone(),
             material,
@@ -62,7 +61,7 @@ impl<V: Vector> Reservoir<V> {
             max: spec.max,
             level: spec.level,
             dx,
-            mass: rho0 * dx * dx,
+            mass,
             rho0,
             emitted: FlowCount::default(),
         })
@@ -75,6 +74,7 @@ impl<V: Vector> Reservoir<V> {
             && x.get(0) <= self.max.get(0)
             && x.get(1) >= self.min.get(1)
             && x.get(1) <= self.level + 2.0 * self.dx
+            && (V::DIM < 3 || (x.get(2) >= self.min.get(2) && x.get(2) <= self.max.get(2)))
     }
 
     /// Given the highest water particle in the region (`top`, None: empty), the row to add:
@@ -87,12 +87,16 @@ impl<V: Vector> Reservoir<V> {
             Some(t) => t + dx,
             None => self.min.get(1) + 0.5 * dx,
         };
-        let n = ((self.max.get(0) - self.min.get(0)) / dx + 1e-9).floor() as usize;
-        (0..n)
-            .map(|i| {
+        let across = |a: usize| ((self.max.get(a) - self.min.get(a)) / dx + 1e-9).floor() as usize;
+        let (n, layers) = (across(0), if V::DIM < 3 { 1 } else { across(2) });
+        (0..layers * n)
+            .map(|k| {
                 let mut p = V::ZERO;
-                p.set(0, self.min.get(0) + (i as f64 + 0.5) * dx);
+                p.set(0, self.min.get(0) + ((k % n) as f64 + 0.5) * dx);
                 p.set(1, y);
+                if V::DIM == 3 {
+                    p.set(2, self.min.get(2) + ((k / n) as f64 + 0.5) * dx);
+                }
                 p
             })
             .collect()
