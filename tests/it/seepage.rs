@@ -20,13 +20,7 @@ fn case6_saturated_column_pore_pressure_and_effective_stress() {
     let (top, dx) = (0.1, 0.005);
     // the time average of the row profiles over 0.15-0.20 s (11 snapshots)
     let mut average = terrasph_validation::seepage::RowAverage::default();
-    for k in 0..=10 {
-        let t = 0.15 + 0.005 * k as f64;
-        while sim.clock().time < t - 1e-9 {
-            sim.step().unwrap();
-        }
-        average.add(&mut sim, dx);
-    }
+    average.sample(&mut sim, dx, (0.15, 0.005, 11)).unwrap();
     let r = average.column_result(top).unwrap();
     let (pw_err, sv_err) = (r.pw_error, r.sv_error);
     eprintln!(

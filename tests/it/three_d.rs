@@ -372,13 +372,7 @@ fn a_saturated_column_at_rest_in_3d_carries_its_pore_pressure_and_effective_stre
     let (top, dx) = (0.1, 0.01);
     // the time average of the row profiles over 0.55-0.60 s (11 snapshots)
     let mut average = terrasph_validation::seepage::RowAverage::default();
-    for k in 0..=10 {
-        let t = 0.55 + 0.005 * k as f64;
-        while sim.clock().time < t - 1e-9 {
-            sim.step().unwrap();
-        }
-        average.add(&mut sim, dx);
-    }
+    average.sample(&mut sim, dx, (0.55, 0.005, 11)).unwrap();
     let r = average.column_result(top).unwrap();
     let (pw_err, sv_err) = (r.pw_error, r.sv_error);
     eprintln!(
@@ -414,7 +408,7 @@ fn a_particle_through_a_3d_repulsive_panel_stops_the_run_with_its_name() {
 #[test]
 fn a_3d_box_wall_moves_with_its_prescribed_translation() {
     // the tank of still_water_3d.ron carried 1 mm along x and 2 mm along z over 20 ms, then
-    // at rest: every wall particle ends exactly that far from where it started
+    // at rest: every wall particle ends within 1e-12 m of that far from where it started
     let mut sim = build(&[
         "walls.0.motion=Translate(velocity: (0.05, 0.0, 0.1), start: 0.0, stop: 0.02)",
         "time.end=0.03",

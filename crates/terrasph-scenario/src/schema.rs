@@ -114,7 +114,7 @@ pub enum Inflow {
         direction: Xyz,
         /// Width of the exit, m; at least 2 dx. In 3D the diameter of the circular exit
         /// (rows: the lattice points of spacing W/n within W/2 of the centre, a row's volume
-        /// exactly dx π W²/4).
+        /// dx π W²/4 to round-off).
         width: f64,
         /// Jet speed, m/s; positive.
         speed: f64,

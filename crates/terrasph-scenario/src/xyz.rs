@@ -36,13 +36,8 @@ impl Xyz {
     }
 
     /// The number of components written: 2 or 3.
-    pub fn len(&self) -> usize {
+    pub fn components(&self) -> usize {
         if self.z.is_some() { 3 } else { 2 }
-    }
-
-    /// Always false: a vector has 2 or 3 components (for clippy's `len_without_is_empty`).
-    pub fn is_empty(&self) -> bool {
-        false
     }
 
     /// The components as an array, z = 0 when written as `(x, y)`.
@@ -67,7 +62,7 @@ impl Xyz {
 }
 
 impl Default for Xyz {
-    /// `(0, 0)`: a zero vector that takes the scene's dimension (see [`Xyz::len`]: a default
+    /// `(0, 0)`: a zero vector that takes the scene's dimension (see [`Xyz::components`]: a default
     /// vector is never reported as of the wrong dimension).
     fn default() -> Self {
         Xyz::xy(0.0, 0.0)
@@ -98,7 +93,7 @@ impl fmt::Display for Xyz {
 
 impl Serialize for Xyz {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut t = serializer.serialize_tuple(self.len())?;
+        let mut t = serializer.serialize_tuple(self.components())?;
         t.serialize_element(&self.x)?;
         t.serialize_element(&self.y)?;
         if let Some(z) = self.z {
@@ -161,7 +156,7 @@ mod tests {
     #[test]
     fn components_and_finiteness() {
         let v = Xyz::xy(1.0, 2.0);
-        assert_eq!((v.len(), v.to_array(), v.get(2)), (2, [1.0, 2.0, 0.0], 0.0));
+        assert_eq!((v.components(), v.to_array(), v.get(2)), (2, [1.0, 2.0, 0.0], 0.0));
         assert!(!Xyz::new(0.0, 0.0, f64::NAN).is_finite());
         assert_eq!(Xyz::new(1.0, 2.0, 3.0).to_string(), "(1, 2, 3)");
     }

@@ -130,6 +130,26 @@ impl RowAverage {
         self.snaps += 1.0;
     }
 
+    /// Steps `sim` to `from`, `from + every`, … (`count` times) and adds the rows there.
+    ///
+    /// # Errors
+    /// The first step that fails.
+    pub fn sample<V: terrasph_engine::Vector>(
+        &mut self,
+        sim: &mut Simulation<V>,
+        dx: f64,
+        (from, every, count): (f64, f64, usize),
+    ) -> Result<(), terrasph_engine::SimError> {
+        for k in 0..count {
+            let t = from + every * k as f64;
+            while sim.clock().time < t - 1e-9 {
+                sim.step()?;
+            }
+            self.add(sim, dx);
+        }
+        Ok(())
+    }
+
     /// Snapshots added.
     pub fn snapshots(&self) -> usize {
         self.snaps as usize

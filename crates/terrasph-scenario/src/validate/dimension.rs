@@ -87,7 +87,7 @@ impl Checker {
         let (what, comps) =
             if dim == 3 { ("a 3D", "3 components (x, y, z)") } else { ("a 2D", "2 components (x, y)") };
         for (path, v) in vectors(s) {
-            if v.len() != dim {
+            if v.components() != dim {
                 self.push(
                     path,
                     "vector has the scene's dimension",

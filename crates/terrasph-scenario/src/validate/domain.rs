@@ -47,7 +47,7 @@ impl Checker {
             let a = self.point("domain.min", "domain min", d.min);
             let b = self.point("domain.max", "domain max", d.max);
             let (lo, hi) = (d.min.to_array(), d.max.to_array());
-            let n = d.min.len().max(d.max.len());
+            let n = d.min.components().max(d.max.components());
             if a && b && !(0..n).all(|k| hi[k] > lo[k]) {
                 self.push(
                     "domain",

@@ -12,7 +12,7 @@
 //! In 3D the exit is the disc of diameter W across d: a row holds the points of the square
 //! lattice of spacing W/n (the same n) in the plane across d, centred on the exit, that lie
 //! within W/2 of its centre, N of them, each of mass m = ρ₀ dx (π W²/4)/N, so the row's volume
-//! is exactly dx π W²/4 and the mass flux ρ₀ V π W²/4.
+//! is dx π W²/4 (to round-off) and the mass flux ρ₀ V π W²/4.
 
 use super::FlowCount;
 use crate::ground::components::*;
