@@ -19,7 +19,7 @@
 //! Each particle sums its own neighbours in the grid's fixed order, so the result is
 //! bit-identical for any number of threads.
 
-use crate::ground::cache::{NeighbourRecord, ParticleCache, Rates};
+use crate::ground::cache::{NeighbourRecord, PairMaterial, ParticleCache, Rates};
 use crate::ground::config::SimConfig;
 use crate::ground::kernel::with_kernel;
 use crate::physics::soil::state::ArtificialStress;
@@ -29,7 +29,7 @@ use crate::physics::water::state::WaterPairTerms;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use terrasph_core::artificial_viscosity::EPS;
-use terrasph_core::{Kernel, KernelKind, SymTensor, Vector};
+use terrasph_core::{CellGrid, Kernel, KernelKind, NeighbourList, SymTensor, Vector};
 
 /// Rayon granularity: particles per task.
 pub const MIN_CHUNK: usize = 256;
@@ -236,17 +236,89 @@ pub fn pair_pass<V: Vector, K: Kernel>(
     }
     let (pos, vel_visc, materials, grid, recs, s_r2) =
         (&*pos, &*vel_visc, &*materials, &*grid, &*records, &*stress_r2);
-    let h = kernel.h();
-    let s2 = kernel.support() * kernel.support();
-    let eps_h2 = EPS * h * h;
     debug_assert!(morris_mu.is_empty() || morris_mu.len() == materials.len());
     let any_morris = morris_mu.len() == materials.len() && morris_mu.iter().any(|&mu| mu > 0.0);
-    rates.par_iter_mut().with_min_len(MIN_CHUNK).enumerate().for_each(|(i, out)| {
+    let pass = Pass {
+        kernel,
+        gravity,
+        pos,
+        vel_visc,
+        materials,
+        grid,
+        recs,
+        s_r2,
+        neighbours,
+        has_stress,
+        art,
+        art_on,
+        inv_wdx,
+        switch,
+        switch_on,
+        normals,
+        normals_on,
+        morris_mu,
+    };
+    // The loop is compiled once per set of terms a scene can switch on (the soil's, Morris's),
+    // so that a water scene's loop carries none of the soil's: the same operations in the same
+    // order for the terms that are on, so the same bits.
+    let soil = has_stress || art_on || switch_on;
+    let rates = &mut *rates;
+    match (soil, any_morris) {
+        (false, false) => pass.run::<false, false>(rates),
+        (false, true) => pass.run::<false, true>(rates),
+        (true, false) => pass.run::<true, false>(rates),
+        (true, true) => pass.run::<true, true>(rates),
+    }
+}
+
+/// What the pair pass reads, for its loop compiled per set of terms ([`Pass::run`]).
+struct Pass<'a, V: Vector, K: Kernel> {
+    kernel: K,
+    gravity: V,
+    pos: &'a [V],
+    vel_visc: &'a [V],
+    materials: &'a [PairMaterial],
+    grid: &'a CellGrid<V>,
+    recs: &'a [NeighbourRecord<V>],
+    s_r2: &'a [SymTensor],
+    neighbours: &'a NeighbourList,
+    has_stress: bool,
+    art: &'a [SymTensor],
+    art_on: bool,
+    inv_wdx: f64,
+    switch: &'a [f64],
+    switch_on: bool,
+    normals: &'a [V],
+    normals_on: bool,
+    morris_mu: &'a [f64],
+}
+
+impl<V: Vector, K: Kernel> Pass<'_, V, K> {
+    /// The rates of every particle. `SOIL`: the stress, artificial-stress and limiter terms
+    /// are compiled in (each still switched by its flag); without it they must all be off.
+    /// `MORRIS`: the Morris viscosity is compiled in.
+    fn run<const SOIL: bool, const MORRIS: bool>(&self, rates: &mut [Rates<V>]) {
+        debug_assert!(SOIL || !(self.has_stress || self.art_on || self.switch_on));
+        rates.par_iter_mut().with_min_len(MIN_CHUNK).enumerate().for_each(|(i, out)| {
+            *out = self.particle::<SOIL, MORRIS>(i);
+        });
+    }
+
+    /// The rates of sorted particle `i` (zero for a boundary particle).
+    #[inline(always)]
+    fn particle<const SOIL: bool, const MORRIS: bool>(&self, i: usize) -> Rates<V> {
+        let Pass { kernel, gravity, pos, vel_visc, materials, grid, recs, s_r2, neighbours, .. } = *self;
+        let (has_stress, art_on, switch_on, normals_on) =
+            (SOIL && self.has_stress, SOIL && self.art_on, SOIL && self.switch_on, SOIL && self.normals_on);
+        let (art, inv_wdx, switch, normals, morris_mu) =
+            (self.art, self.inv_wdx, self.switch, self.normals, self.morris_mu);
+        let h = kernel.h();
+        let s2 = kernel.support() * kernel.support();
+        let eps_h2 = EPS * h * h;
         let ri = recs[i];
         let mi = materials[ri.mat as usize];
         if mi.boundary {
-            *out = Rates::default();
-            return;
+            return Rates::default();
         }
         let xi = pos[i];
         let si_r2 = if has_stress { s_r2[i] } else { SymTensor::ZERO };
@@ -300,7 +372,7 @@ pub fn pair_pass<V: Vector, K: Kernel>(
                     acc += stress_dot(&(art[i] + art[j]), grad) * (m * f2 * f2);
                 }
             }
-            if any_morris {
+            if MORRIS {
                 let mu = morris_mu[ri.mat as usize] + morris_mu[rj.mat as usize];
                 if mu > 0.0 {
                     let vv = vel_visc[i] - vel_visc[j];
@@ -308,8 +380,8 @@ pub fn pair_pass<V: Vector, K: Kernel>(
                 }
             }
         });
-        *out = Rates { acc: acc + gravity, drho, max_phi };
-    });
+        Rates { acc: acc + gravity, drho, max_phi }
+    }
 }
 
 #[cfg(test)]
