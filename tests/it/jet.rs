@@ -89,7 +89,10 @@ fn case9(file: &str, speeds: &[f64], crater_speed: f64) {
             r.excess
         );
     }
-    // a crater at `crater_speed`: deeper than 2 dx, with soil moved
+    // a crater at `crater_speed`: deeper than 2 dx, with soil moved. Not a value: at this
+    // spacing the 100 m/s crater depth is chaotic (the saturated one reads 0.1059 m, and
+    // 0.0904 m with g changed by 10⁻¹³ of itself, or 0.0906 m with the Verlet skin 0.1
+    // instead of 0; benches/README.md, session 23)
     let k = speeds.iter().position(|&v| v == crater_speed).expect("crater speed among the speeds");
     assert!(
         runs[k].depth > 2.0 * DX && runs[k].width > 0.0 && runs[k].eroded > 0.0,

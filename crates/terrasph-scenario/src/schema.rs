@@ -335,17 +335,20 @@ pub struct Numerics {
     /// particle has moved more than s·h since the last build (then rebuilt). 0 rebuilds every
     /// step. The neighbour loops still cut at 2h, so results differ only by summation order.
     /// A preset leaves it as it is. A periodic axis too short for the enlarged cells
-    /// gets the largest skin it holds. Default: [`DEFAULT_NEIGHBOUR_SKIN`] (0).
+    /// gets the largest skin it holds. Default: [`DEFAULT_NEIGHBOUR_SKIN`] (0.1).
     #[serde(default = "default_neighbour_skin")]
     pub neighbour_skin: f64,
 }
 
-/// The default Verlet skin: 0, a rebuild every step. 0.1 is the fastest of 0, 0.1, 0.2 and 0.3
-/// on the dam break (benches/README.md, sessions 17 and 18) and moves the dam-break study's observables
-/// by at most 2·10⁻¹² relative (validation/study/skin/study.md), but as a default it moved the
-/// coarse saturated jet's crater depth in `cargo test` from 0.1059 to 0.0906 m by summation
-/// order alone, so it stays a choice.
-pub const DEFAULT_NEIGHBOUR_SKIN: f64 = 0.0;
+/// The default Verlet skin, 0.1 of the support: the grid and its neighbour list are rebuilt
+/// only when a particle has moved 0.1 h. The fastest of 0, 0.1, 0.2 and 0.3 on the dam break
+/// (benches/README.md, sessions 17, 18 and 23); it changes results by summation order only
+/// (the dam-break study's observables by at most 2·10⁻¹² relative,
+/// validation/study/skin/study.md). Until session 23 the default was 0, because the coarse
+/// jets' crater depth in `cargo test` moved with it (0.1059 → 0.0906 m); a perturbation of g
+/// by 10⁻¹³ at skin 0 moves it as far (0.1059 → 0.0904 m, benches/README.md): that observable
+/// is chaotic at 1 cm, whatever the order.
+pub const DEFAULT_NEIGHBOUR_SKIN: f64 = 0.1;
 
 fn default_neighbour_skin() -> f64 {
     DEFAULT_NEIGHBOUR_SKIN
