@@ -27,6 +27,7 @@ use terrasph::core::energy::tait_internal_energy;
 use terrasph::core::{SymTensor, Vector};
 use terrasph::engine::cache::Rates;
 use terrasph::engine::energy::EnergyBudget;
+use terrasph::engine::ground::boundary_rows::BoundaryFluidRows;
 use terrasph::engine::integrate::step_bound;
 use terrasph::engine::pair_forces::{PluginTerms, pair_forces_pass};
 use terrasph::engine::walls::WallParticleModel;
@@ -109,6 +110,8 @@ pub struct PlainSim {
     water: WaterMaterials,
     water_terms: WaterPairTerms,
     wall: WallParticleModel<DVec2>,
+    /// The wall particles' fluid neighbours, as the wall plugin keeps them.
+    wall_rows: BoundaryFluidRows,
 }
 
 impl PlainSim {
@@ -176,6 +179,7 @@ impl PlainSim {
             water,
             water_terms: WaterPairTerms::default(),
             wall,
+            wall_rows: BoundaryFluidRows::default(),
         }
     }
 
@@ -304,7 +308,7 @@ impl PlainSim {
 
     fn passes_walls(&mut self) {
         let cfg = &self.config;
-        extrapolate_pass(&mut self.cache, &self.wall, cfg.gravity, cfg.kernel, cfg.h);
+        extrapolate_pass(&mut self.cache, &self.wall, &mut self.wall_rows, cfg.gravity, cfg.kernel, cfg.h);
     }
 
     fn passes_pairs(&mut self) {

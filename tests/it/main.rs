@@ -26,5 +26,6 @@ mod seepage;
 mod soil;
 mod soil_3d;
 mod three_d;
+mod wall_rows;
 mod walls_3d;
 mod watchdog;

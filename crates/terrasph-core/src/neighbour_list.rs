@@ -37,6 +37,7 @@ const SCRATCH: usize = 512;
 pub struct NeighbourList {
     blocks: Vec<Block>,
     len: usize,
+    builds: u64,
 }
 
 /// One block's rows (compressed: `start[l]..start[l + 1]` index `index` for its l-th particle).
@@ -57,6 +58,7 @@ impl NeighbourList {
         let c2 = c * c;
         let periodic = grid.is_periodic();
         self.len = n;
+        self.builds += 1;
         self.blocks.resize_with(n.div_ceil(CHUNK), Block::default);
         self.blocks.par_iter_mut().enumerate().for_each(|(k, block)| {
             let (lo, hi) = (k * CHUNK, ((k + 1) * CHUNK).min(n));
@@ -100,6 +102,12 @@ impl NeighbourList {
         for &j in self.row(i) {
             f(j as usize);
         }
+    }
+
+    /// How many times the list was built: a reader that keeps something derived from the list
+    /// (`terrasph_engine`'s wall rows) knows by it when to derive it again.
+    pub fn builds(&self) -> u64 {
+        self.builds
     }
 
     /// Number of particles listed (0 before the first build).

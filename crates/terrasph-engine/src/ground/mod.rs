@@ -5,6 +5,7 @@
 //! scene (its materials, particles and walls). A module here imports only from this layer
 //! (`tests/it/layers.rs` checks it).
 
+pub mod boundary_rows;
 pub mod cache;
 pub mod components;
 pub mod config;

@@ -60,6 +60,7 @@ impl<V: Vector> SphPlugin<V> for WallPlugin<V> {
         }
         if world.contains_resource::<WallParticleModel<V>>() {
             world.insert_resource(WallNormals::<V>::default());
+            world.insert_resource(crate::ground::boundary_rows::BoundaryFluidRows::default());
             schedule.add_systems(particles::extrapolate_wall_state::<V>.in_set(StressSet::Boundary));
         }
         if world.get_resource::<RepulsiveWalls<V>>().is_some_and(|w| !w.segments.is_empty()) {

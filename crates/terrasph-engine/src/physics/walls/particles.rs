@@ -1,5 +1,6 @@
 //! Fixed wall particles with the boundary condition of Adami, Hu & Adams (2012).
 
+use crate::ground::boundary_rows::BoundaryFluidRows;
 use crate::ground::cache::ParticleCache;
 use crate::ground::config::SimConfig;
 use crate::ground::kernel::with_kernel;
@@ -61,15 +62,17 @@ pub const MAX_MIRROR_RATIO: f64 = 6.0;
 /// for a fixed wall, ḋ(t) + ω × (x − c) for a moving one ([`super::motion`]); a_w = 0 for a
 /// translation (piecewise linear in time), the centripetal ω × (ω × (x − c)) for a turning wall
 /// ([`WallParticleModel::accel_by_id`]). Reads cache positions, velocities, densities,
-/// pressures; writes the wall particles' cache pressure, density, sound speed and
+/// pressures and the neighbour list (through [`BoundaryFluidRows`], derived again when the list
+/// was rebuilt); writes the wall particles' cache pressure, density, sound speed and
 /// `vel_visc`, and their normals into [`WallNormals`].
 pub fn extrapolate_wall_state<V: Vector>(
     mut cache: ResMut<ParticleCache<V>>,
     model: Res<WallParticleModel<V>>,
     config: Res<SimConfig<V>>,
     mut normals: ResMut<WallNormals<V>>,
+    mut rows: ResMut<BoundaryFluidRows>,
 ) {
-    extrapolate_pass(&mut cache, &model, config.gravity, config.kernel, config.h);
+    extrapolate_pass(&mut cache, &model, &mut rows, config.gravity, config.kernel, config.h);
     wall_normals(&cache, &model, &mut normals.n);
 }
 
@@ -86,15 +89,18 @@ pub fn wall_normals<V: Vector>(cache: &ParticleCache<V>, model: &WallParticleMod
 }
 
 /// The work of [`extrapolate_wall_state`] on plain data: gravity `g` \[m/s²\], smoothing
-/// length `h` \[m\].
+/// length `h` \[m\]; `rows` the wall particles' fluid neighbours, refreshed here when the
+/// neighbour list changed.
 pub fn extrapolate_pass<V: Vector>(
     cache: &mut ParticleCache<V>,
     model: &WallParticleModel<V>,
+    rows: &mut BoundaryFluidRows,
     g: V,
     kernel: KernelKind,
     h: f64,
 ) {
-    with_kernel!(kernel, h, V::DIM, |k| pass(cache, model, g, k))
+    rows.refresh(cache);
+    with_kernel!(kernel, h, V::DIM, |k| pass(cache, model, rows, g, k))
 }
 
 /// The extrapolated state of one wall particle.
@@ -106,34 +112,44 @@ struct WallState<V: Vector> {
     v_visc: V,
 }
 
-fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, model: &WallParticleModel<V>, g: V, kernel: K) {
+fn pass<V: Vector, K: Kernel>(
+    cache: &mut ParticleCache<V>,
+    model: &WallParticleModel<V>,
+    rows: &BoundaryFluidRows,
+    g: V,
+    kernel: K,
+) {
     let s2 = kernel.support() * kernel.support();
     let results: Vec<Option<WallState<V>>> = {
         let cache = &*cache;
         cache
             .boundary
             .par_iter()
+            .enumerate()
             .with_min_len(128)
-            .map(|&w| {
+            .map(|(k, &w)| {
                 let w = w as usize;
+                let row = rows.row(k);
+                if row.is_empty() {
+                    return None;
+                }
                 let xw = cache.pos[w];
                 let (mut e, mut sv, mut sx) = (ExtrapolatedPressure::default(), V::ZERO, V::ZERO);
                 let mut ss = SymTensor::ZERO;
-                cache.neighbours.for_each(w, |f| {
-                    if cache.materials[cache.mat[f] as usize].boundary {
-                        return;
-                    }
+                // the listed neighbours that are not boundary particles, in the list's order
+                for &f in row {
+                    let f = f as usize;
                     let d = cache.grid.min_image(xw - cache.pos[f]);
                     let r2 = d.length_squared();
                     if r2 >= s2 {
-                        return;
+                        continue;
                     }
                     let wk = kernel.w(r2.sqrt());
                     e.add(cache.p[f], cache.rho[f], d, wk);
                     sv += cache.vel[f] * wk;
                     sx += d * wk;
                     ss += cache.stress[f] * wk;
-                });
+                }
                 let sw = e.weight;
                 if sw <= 0.0 {
                     return None;

@@ -1,6 +1,7 @@
 //! Newtonian shear stress by the SPH strain rate (Bui et al. 2007, Eqs. 15, 16, 23).
 
 use super::WaterMaterials;
+use crate::ground::boundary_rows::BoundaryFluidRows;
 use crate::ground::cache::ParticleCache;
 use crate::ground::config::SimConfig;
 use crate::ground::gradients::velocity_gradient;
@@ -12,20 +13,31 @@ use terrasph_core::{Kernel, SymTensor, Vector};
 /// System (`Stress/Rates`): τ_i = μ ε_i with
 /// ε_i^{αβ} = Σ_j (m_j/ρ_j)\[v_ji^β ∂_α W_ij + v_ji^α ∂_β W_ij − ⅔ (v_ji·∇_i W_ij) δ^{αβ}\]
 /// (Eq. 23; Eqs. 15–16) \[Pa\], for water particles and for the wall particles next to them
-/// (with the water's μ and their no-slip velocity, so the wall shear enters Eq. 22).
-/// Reads cache positions, `vel_visc`, masses, densities; writes cache `stress`.
+/// (with the water's μ and their no-slip velocity, so the wall shear enters Eq. 22). A wall
+/// particle that no water particle can see (no fluid in its neighbour row,
+/// [`BoundaryFluidRows::sees_fluid`]) gets τ = 0 without a sum: no pair reads it.
+/// Reads cache positions, `vel_visc`, masses, densities and the wall rows; writes cache
+/// `stress`.
 pub fn newtonian_stress<V: Vector>(
     mut cache: ResMut<ParticleCache<V>>,
     water: Res<WaterMaterials>,
     config: Res<SimConfig<V>>,
+    rows: Option<Res<BoundaryFluidRows>>,
 ) {
-    with_kernel!(config.kernel, config.h, V::DIM, |k| pass(&mut cache, &water, k))
+    with_kernel!(config.kernel, config.h, V::DIM, |k| pass(&mut cache, &water, rows.as_deref(), k))
 }
 
-fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, water: &WaterMaterials, kernel: K) {
+fn pass<V: Vector, K: Kernel>(
+    cache: &mut ParticleCache<V>,
+    water: &WaterMaterials,
+    rows: Option<&BoundaryFluidRows>,
+    kernel: K,
+) {
     let Some(reference) = water.reference() else { return };
     cache.has_stress = true;
     cache.fill_volumes();
+    // the rows only when derived from this step's list (the walls' extrapolation refreshes them)
+    let rows = rows.filter(|r| r.is_current(cache));
     let stress: Vec<Option<SymTensor>> = {
         let c = &*cache;
         (0..c.len())
@@ -34,7 +46,12 @@ fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, water: &WaterMateria
             .map(|i| {
                 let mu = match water.by_material.get(c.mat[i] as usize) {
                     Some(Some(w)) => w.mu,
-                    _ if c.materials[c.mat[i] as usize].boundary => reference.mu,
+                    _ if c.materials[c.mat[i] as usize].boundary => {
+                        if rows.is_some_and(|r| !r.sees_fluid(i)) {
+                            return Some(SymTensor::ZERO);
+                        }
+                        reference.mu
+                    }
                     _ => return None,
                 };
                 if mu == 0.0 {
