@@ -27,6 +27,10 @@ pub struct RepulsiveSegment<V: Vector> {
     pub wall: usize,
 }
 
+/// Relative margin on r₀² of the early exit of [`RepulsiveSegment::accel`] for a particle far
+/// from a 2D segment's line \[-\].
+const LINE_MARGIN: f64 = 1e-9;
+
 impl<V: Vector> RepulsiveSegment<V> {
     /// Acceleration of a particle at `x` from this segment's ghosts \[m/s²\]: Σ_k F(x − x_k)
     /// over ghosts x_k = a + k·spacing·t̂ within r₀ (Eq. 43).
@@ -42,9 +46,16 @@ impl<V: Vector> RepulsiveSegment<V> {
         let ab = self.b - self.a;
         let len = ab.length();
         let t_hat = ab / len;
-        let t = (x - self.a).dot(t_hat);
+        let rel = x - self.a;
+        let t = rel.dot(t_hat);
         let r0 = self.law.r0;
         if t < -r0 || t > len + r0 {
+            return V::ZERO;
+        }
+        // Every ghost lies on the line, so none is within r₀ of a particle r₀ or more off it:
+        // the sum below would add only zeros (F = 0 at r ≥ r₀). The margin keeps the ghosts'
+        // rounding (10⁻¹⁶ of a coordinate) on the safe side, so the result is the same bits.
+        if (rel - t_hat * t).length_squared() >= r0 * r0 * (1.0 + LINE_MARGIN) {
             return V::ZERO;
         }
         let n_ghosts = (len / self.spacing).round() as i64;
@@ -166,6 +177,38 @@ mod tests {
             }
         }
         acc
+    }
+
+    #[test]
+    fn a_lines_repulsion_is_the_sum_over_all_its_ghosts_bit_for_bit() {
+        // a tilted 2D line; particles on both sides, near its ends and around the distance r₀
+        // from it, where the early exit for particles off the line begins
+        use glam::DVec2;
+        let law = RepulsiveWall { strength: 10.0, r0: 0.02 };
+        let (a, b) = (DVec2::new(0.1, 0.03), DVec2::new(0.37, 0.21));
+        let line =
+            RepulsiveSegment { a, b, across: DVec2::ZERO, triangle: false, spacing: 0.01, law, wall: 0 };
+        let (len, t_hat) = ((b - a).length(), (b - a) / (b - a).length());
+        let n_hat = DVec2::new(-t_hat.y, t_hat.x);
+        let ghosts = (len / line.spacing).round() as i64;
+        let (mut near, mut far) = (0, 0);
+        for i in 0..2000 {
+            let f = |k: u32| ((i * k) % 1009) as f64 / 1009.0;
+            let off = law.r0 * (2.4 * f(17) - 1.2);
+            let x = a + t_hat * (len * (1.2 * f(31) - 0.1)) + n_hat * off;
+            let mut all = DVec2::ZERO;
+            for k in 0..=ghosts {
+                let d = x - (a + t_hat * (k as f64 * line.spacing));
+                all += d * law.factor(d.length_squared());
+            }
+            assert_eq!(line.accel(x), all, "{x:?}, {off} off the line");
+            if off.abs() < law.r0 {
+                near += usize::from(all != DVec2::ZERO);
+            } else {
+                far += 1;
+            }
+        }
+        assert!(near > 500 && far > 200, "both sides of r₀ sampled ({near}, {far})");
     }
 
     #[test]
