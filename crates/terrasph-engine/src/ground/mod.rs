@@ -12,6 +12,7 @@ pub mod config;
 pub mod error;
 pub mod gradients;
 pub mod kernel;
+pub mod list_rows;
 pub mod material_model;
 pub mod materials;
 pub mod model_setup;

@@ -4,6 +4,7 @@ use super::SeepageMaterials;
 use crate::ground::cache::ParticleCache;
 use crate::ground::config::SimConfig;
 use crate::ground::kernel::with_kernel;
+use crate::ground::list_rows::ListRows;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use terrasph_core::seepage::{
@@ -32,8 +33,10 @@ pub const FIT_MIN_WET_FRACTION: f64 = 0.5;
 /// work the water pays for through the density rate of
 /// `terrasph_core::seepage::pore_reaction_density_rate` (the skeleton compresses the pore
 /// water; no energy is created); and both phases get the imposed mean gradient, −∇p̄/ρ_w and
-/// −∇p̄/ρ_s. Reads the cache's positions, velocities, masses, densities, pressures and
-/// materials; adds to its `rates.acc` and, for water next to seepage soil, `rates.drho`.
+/// −∇p̄/ρ_s. Reads the cache's positions, velocities, masses, densities, pressures,
+/// materials and neighbour list (through the coupled pairs of [`coupled_rows`], derived again
+/// when the list is built); adds to its `rates.acc` and, for water next to seepage soil,
+/// `rates.drho`.
 /// Where the pore-pressure spring would outrun the time step, both the term and its reaction
 /// are scaled down ([`terrasph_core::seepage::pore_coupling_limiter`]), counted in
 /// [`PoreCouplingStats`].
@@ -43,12 +46,25 @@ pub fn seepage_coupling<V: Vector>(
     config: Res<SimConfig<V>>,
     mut stats: ResMut<PoreCouplingStats>,
     mut fits: Local<Vec<Option<FitGradient>>>,
+    mut rows: Local<ListRows>,
 ) {
     let fits = &mut *fits;
+    coupled_rows(&cache, &seepage, &mut rows);
     let step = PoreStep { cfl_h: config.cfl * config.h, dt_fixed: config.dt_fixed };
-    let limited =
-        with_kernel!(config.kernel, config.h, V::DIM, |k| coupling_pass(&mut cache, &seepage, k, step, fits));
+    let limited = with_kernel!(config.kernel, config.h, V::DIM, |k| coupling_pass(
+        &mut cache, &seepage, &rows, k, step, fits
+    ));
     stats.record(limited);
+}
+
+/// Bring `rows` up to date with the cache's neighbour list: a seepage soil particle's row
+/// holds its listed water neighbours, a water particle's its listed seepage soil neighbours,
+/// any other particle's nothing (the pairs [`coupling_pass`] reads, in the list's order).
+pub fn coupled_rows<V: Vector>(cache: &ParticleCache<V>, seepage: &SeepageMaterials<V>, rows: &mut ListRows) {
+    let mat = &cache.mat;
+    let is_soil = |i: usize| seepage.soil.get(mat[i] as usize).is_some_and(Option::is_some);
+    let is_water = |i: usize| seepage.water.get(mat[i] as usize).copied().unwrap_or(false);
+    rows.refresh(cache, |i, j| (is_soil(i) && is_water(j)) || (is_water(i) && is_soil(j)));
 }
 
 /// The largest step the time-step criteria allow next to water of sound speed c: C h/c
@@ -144,21 +160,21 @@ impl PoreCouplingStats {
 ///
 /// Each fit is scaled by the limiter of `terrasph_core::seepage::pore_coupling_limiter` with
 /// the step `step` allows next to its water before it is used or kept; returns how many were.
+/// `rows` are the coupled pairs of [`coupled_rows`], current with the cache's list.
 pub fn coupling_pass<V: Vector, K: Kernel>(
     cache: &mut ParticleCache<V>,
     seepage: &SeepageMaterials<V>,
+    rows: &ListRows,
     kernel: K,
     step: PoreStep,
     fits: &mut Vec<Option<FitGradient>>,
 ) -> LimitedFits {
-    let ParticleCache { pos, vel, mass, rho, p, c: sound, mat, rates, materials, grid, neighbours, .. } =
-        cache;
-    let neighbours = &*neighbours;
+    debug_assert!(rows.is_current(cache), "coupled_rows before coupling_pass");
+    let ParticleCache { pos, vel, mass, rho, p, c: sound, mat, rates, materials, grid, .. } = cache;
     let (pos, vel, mass, rho, p, sound, mat, materials, grid) =
         (&*pos, &*vel, &*mass, &*rho, &*p, &*sound, &*mat, &*materials, &*grid);
     let s2 = kernel.support() * kernel.support();
     let soil_of = |i: usize| seepage.soil.get(mat[i] as usize).copied().flatten();
-    let is_water = |i: usize| seepage.water.get(mat[i] as usize).copied().unwrap_or(false);
     let min_samples = FIT_SAMPLES_PER_UNKNOWN * (V::DIM + 1);
     let g_imp = seepage.imposed_gradient;
     fits.clear();
@@ -176,14 +192,13 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
             let mut fit = LinearFit::default();
             let mut wet = 0.0;
             let mut force = V::ZERO;
-            neighbours.for_each(i, |a| {
-                if !is_water(a) {
-                    return;
-                }
+            // the water neighbours (rows: in the list's order)
+            for &a in rows.row(i) {
+                let a = a as usize;
                 let d = grid.min_image(pos[a] - xi);
                 let r2 = d.length_squared();
                 if r2 >= s2 {
-                    return;
+                    continue;
                 }
                 let w = kernel.w(r2.sqrt());
                 let vol_a = mass[a] / rho[a];
@@ -192,7 +207,7 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
                 fit.add(d, p[a].max(0.0), vol_a * w);
                 let coef = s.params.drag_coefficient(materials[mat[a] as usize].rho0);
                 force += pair_drag_force(coef, vel[a], vel[i], vol_i, vol_a, w);
-            });
+            }
             let mut acc = pair_drag_accelerations(force, mass[i], s.params.porosity, 1.0).0;
             let mut limited = LimitedFits::NONE;
             if fit.count() >= min_samples
@@ -201,19 +216,17 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
             {
                 // the spring's stiffness from the same samples (second sweep: c_ia needs A⁻¹)
                 let (mut stiffness, mut c_max) = (0.0, 0.0_f64);
-                neighbours.for_each(i, |a| {
-                    if !is_water(a) {
-                        return;
-                    }
+                for &a in rows.row(i) {
+                    let a = a as usize;
                     let d = grid.min_image(pos[a] - xi);
                     let r2 = d.length_squared();
                     if r2 >= s2 || p[a] <= 0.0 {
-                        return; // water in tension gets no reaction, so it adds no stiffness
+                        continue; // water in tension gets no reaction, so it adds no stiffness
                     }
                     let c = map.coefficient(d, mass[a] / rho[a] * kernel.w(r2.sqrt()));
                     stiffness += pore_coupling_stiffness(rho[a], sound[a], mass[a], c);
                     c_max = c_max.max(sound[a]);
-                });
+                }
                 let omega_dt = if c_max > 0.0 {
                     pore_coupling_frequency(stiffness, mass[i], s.grain_density) * step.dt(c_max)
                 } else {
@@ -239,19 +252,21 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
     // pass 2: water particles
     let fits = &*fits;
     rates.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
-        if !is_water(i) {
+        if !seepage.water.get(mat[i] as usize).copied().unwrap_or(false) {
             return;
         }
         let xi = pos[i];
         let vol_i = mass[i] / rho[i];
         let mut acc = V::ZERO;
         let mut drho = 0.0;
-        neighbours.for_each(i, |j| {
-            let Some(s) = soil_of(j) else { return };
+        // the seepage soil neighbours (rows: in the list's order)
+        for &j in rows.row(i) {
+            let j = j as usize;
+            let Some(s) = soil_of(j) else { continue };
             let d = grid.min_image(pos[j] - xi);
             let r2 = d.length_squared();
             if r2 >= s2 {
-                return;
+                continue;
             }
             let w = kernel.w(r2.sqrt());
             let coef = s.params.drag_coefficient(materials[mat[i] as usize].rho0);
@@ -265,7 +280,7 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
                 let c = map.coefficient(-d, vol_i * w);
                 drho += pore_reaction_density_rate(rho[i], mass[i], mass[j], s.grain_density, c, vel[j]);
             }
-        });
+        }
         out.acc += acc - g_imp / materials[mat[i] as usize].rho0;
         out.drho += drho;
     });
