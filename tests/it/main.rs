@@ -15,6 +15,7 @@ mod inflow;
 mod integrators;
 mod interface;
 mod jet;
+mod list_rows;
 mod moving_walls;
 mod neighbour_skin;
 mod obstacle_3d;
