@@ -161,8 +161,8 @@ impl<V: Vector> ParticleCache<V> {
     }
 
     /// Fill [`ParticleCache::volume`] with m/ρ of every particle from the cache's masses and
-    /// densities, once per pass that reads it (`crate::gradients::velocity_gradient`), so a
-    /// pair does not divide.
+    /// densities, once per pass that reads it (`crate::gradients::velocity_gradient`, the
+    /// seepage coupling), so a pair does not divide.
     pub fn fill_volumes(&mut self) {
         let (mass, rho) = (&self.mass, &self.rho);
         self.volume.resize(mass.len(), 0.0);

@@ -170,9 +170,20 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
     fits: &mut Vec<Option<FitGradient>>,
 ) -> LimitedFits {
     debug_assert!(rows.is_current(cache), "coupled_rows before coupling_pass");
-    let ParticleCache { pos, vel, mass, rho, p, c: sound, mat, rates, materials, grid, .. } = cache;
-    let (pos, vel, mass, rho, p, sound, mat, materials, grid) =
-        (&*pos, &*vel, &*mass, &*rho, &*p, &*sound, &*mat, &*materials, &*grid);
+    // m/ρ once per particle and the drag coefficient once per pair of materials, so a pair
+    // does not divide for them (the same expressions, so the same bits)
+    cache.fill_volumes();
+    let n_mat = cache.materials.len();
+    let drag_coef: Vec<f64> = (0..n_mat * n_mat)
+        .map(|k| match seepage.soil.get(k / n_mat).copied().flatten() {
+            Some(s) => s.params.drag_coefficient(cache.materials[k % n_mat].rho0),
+            None => 0.0,
+        })
+        .collect();
+    let coef_of = |soil: usize, water: usize| drag_coef[soil * n_mat + water];
+    let ParticleCache { pos, vel, mass, rho, p, c: sound, mat, rates, materials, grid, volume, .. } = cache;
+    let (pos, vel, mass, rho, p, sound, mat, materials, grid, volume) =
+        (&*pos, &*vel, &*mass, &*rho, &*p, &*sound, &*mat, &*materials, &*grid, &*volume);
     let s2 = kernel.support() * kernel.support();
     let soil_of = |i: usize| seepage.soil.get(mat[i] as usize).copied().flatten();
     let min_samples = FIT_SAMPLES_PER_UNKNOWN * (V::DIM + 1);
@@ -188,7 +199,7 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
         .map(|(i, (out, fit_out))| {
             let Some(s) = soil_of(i) else { return LimitedFits::NONE };
             let xi = pos[i];
-            let vol_i = mass[i] / rho[i];
+            let vol_i = volume[i];
             let mut fit = LinearFit::default();
             let mut wet = 0.0;
             let mut force = V::ZERO;
@@ -201,11 +212,11 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
                     continue;
                 }
                 let w = kernel.w(r2.sqrt());
-                let vol_a = mass[a] / rho[a];
+                let vol_a = volume[a];
                 wet += vol_a * w;
                 // no suction: the pore water pushes the skeleton, it does not pull it
                 fit.add(d, p[a].max(0.0), vol_a * w);
-                let coef = s.params.drag_coefficient(materials[mat[a] as usize].rho0);
+                let coef = coef_of(mat[i] as usize, mat[a] as usize);
                 force += pair_drag_force(coef, vel[a], vel[i], vol_i, vol_a, w);
             }
             let mut acc = pair_drag_accelerations(force, mass[i], s.params.porosity, 1.0).0;
@@ -223,7 +234,7 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
                     if r2 >= s2 || p[a] <= 0.0 {
                         continue; // water in tension gets no reaction, so it adds no stiffness
                     }
-                    let c = map.coefficient(d, mass[a] / rho[a] * kernel.w(r2.sqrt()));
+                    let c = map.coefficient(d, volume[a] * kernel.w(r2.sqrt()));
                     stiffness += pore_coupling_stiffness(rho[a], sound[a], mass[a], c);
                     c_max = c_max.max(sound[a]);
                 }
@@ -256,7 +267,7 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
             return;
         }
         let xi = pos[i];
-        let vol_i = mass[i] / rho[i];
+        let vol_i = volume[i];
         let mut acc = V::ZERO;
         let mut drho = 0.0;
         // the seepage soil neighbours (rows: in the list's order)
@@ -269,9 +280,9 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
                 continue;
             }
             let w = kernel.w(r2.sqrt());
-            let coef = s.params.drag_coefficient(materials[mat[i] as usize].rho0);
+            let coef = coef_of(mat[j] as usize, mat[i] as usize);
             // the same F_ij as the soil particle computes, bit for bit
-            let f = pair_drag_force(coef, vel[i], vel[j], mass[j] / rho[j], vol_i, w);
+            let f = pair_drag_force(coef, vel[i], vel[j], volume[j], vol_i, w);
             acc += pair_drag_accelerations(f, 1.0, s.params.porosity, mass[i]).1;
             if let Some(map) = &fits[j]
                 && p[i] > 0.0
