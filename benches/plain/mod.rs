@@ -271,16 +271,23 @@ impl PlainSim {
         gather(&mut c.mass, &self.mass, order, 0.0);
         gather(&mut c.rho, &self.rho, order, 0.0);
         gather(&mut c.p, &self.p, order, 0.0);
-        // id → sorted index, for the write-back (the engine's entity → sorted index `lut`).
-        c.lut.resize(n, u32::MAX);
-        for (i, &id) in c.id.iter().enumerate() {
-            c.lut[id as usize] = i as u32;
+        // id → sorted index, for the write-back (the engine's entity → sorted index `lut`),
+        // and the boundary list below: only for a new order, as the engine
+        if self.sorted {
+            c.lut.resize(n, u32::MAX);
+            for (i, &id) in c.id.iter().enumerate() {
+                c.lut[id as usize] = i as u32;
+            }
         }
         if c.stress.len() != n {
             c.stress.clear();
             c.stress.resize(n, SymTensor::ZERO);
         }
-        c.vel_visc.clone_from(&c.vel);
+        if c.vel_visc.len() != n {
+            c.vel_visc.clear();
+            c.vel_visc.resize(n, DVec2::ZERO);
+        }
+        c.vel_visc.par_iter_mut().with_min_len(4096).zip(c.vel.par_iter()).for_each(|(w, v)| *w = *v);
         if c.c.len() != n {
             c.c.clear();
             c.c.resize(n, 0.0);
@@ -290,10 +297,12 @@ impl PlainSim {
             c.rates.resize(n, Rates::default());
         }
         c.has_stress = false;
-        c.boundary.clear();
-        for i in 0..n {
-            if c.materials[c.mat[i] as usize].boundary {
-                c.boundary.push(i as u32);
+        if self.sorted {
+            c.boundary.clear();
+            for i in 0..n {
+                if c.materials[c.mat[i] as usize].boundary {
+                    c.boundary.push(i as u32);
+                }
             }
         }
         // the neighbour list of the sort, as `build_cache` makes it

@@ -305,7 +305,8 @@ fn sort_or_reuse<V: Vector>(cache: &mut ParticleCache<V>) -> bool {
 /// Reads Position, ParticleId, Velocity, Mass, Density, Pressure, Stress, MaterialId;
 /// writes the [`ParticleCache`]. Sound speeds are filled by the material plugins. With a
 /// Verlet skin the sort is skipped while no particle has moved more than s·h since the last
-/// one ([`crate::skin`]); the state is gathered in that order all the same.
+/// one ([`crate::skin`]); the state is gathered in that order all the same, and the tables
+/// derived from the order alone (entity → slot, the boundary list) are kept.
 ///
 /// With every particle in one table (the usual case), the positions are copied (wrapped into
 /// periodic boxes) with the ids for an O(N) counting sort, and every array is gathered in
@@ -386,14 +387,19 @@ pub fn build_cache<V: Vector>(
         cache.build_neighbour_list();
     }
     let n = cache.order.len();
-    let max_entity = cache.entity.iter().map(|e| e.index_u32() as usize + 1).max().unwrap_or(0);
-    if cache.lut.len() < max_entity {
-        cache.lut.resize(max_entity, u32::MAX);
+    if sorted {
+        // a new order: the entity → slot table (without a sort the skin kept the order, the
+        // same particles in the same slots, so the table stands)
+        let max_entity = cache.entity.iter().map(|e| e.index_u32() as usize + 1).max().unwrap_or(0);
+        if cache.lut.len() < max_entity {
+            cache.lut.resize(max_entity, u32::MAX);
+        }
+        for (i, e) in cache.entity.iter().enumerate() {
+            cache.lut[e.index_u32() as usize] = i as u32;
+        }
     }
-    for (i, e) in cache.entity.iter().enumerate() {
-        cache.lut[e.index_u32() as usize] = i as u32;
-    }
-    cache.vel_visc.clone_from(&cache.vel);
+    resize(&mut cache.vel_visc, n, V::ZERO);
+    cache.vel_visc.par_iter_mut().with_min_len(4096).zip(cache.vel.par_iter()).for_each(|(w, v)| *w = *v);
     resize(&mut cache.c, n, 0.0);
     resize(&mut cache.rates, n, Rates::default()); // every entry is written by the pair pass
     cache.has_stress = false;
@@ -412,10 +418,13 @@ pub fn build_cache<V: Vector>(
             })
             .collect();
     }
-    cache.boundary.clear();
-    for i in 0..n {
-        if cache.materials[cache.mat[i] as usize].boundary {
-            cache.boundary.push(i as u32);
+    if sorted {
+        // (a fresh cache always sorts first: `VerletSkin::can_reuse` needs a kept order)
+        cache.boundary.clear();
+        for i in 0..n {
+            if cache.materials[cache.mat[i] as usize].boundary {
+                cache.boundary.push(i as u32);
+            }
         }
     }
 }
