@@ -34,3 +34,41 @@ fn still_water_keeps_hydrostatic_pressure_and_stays_still() {
     assert!(vmax < 0.01 * vref, "max speed {vmax} m/s is {:.2} % of sqrt(gH)", 100.0 * vmax / vref);
     assert!(spread < 0.5 * dx, "surface spread {:.2} dx", spread / dx);
 }
+
+/// The kernel water-level gauge (`method: Kernel`) in 2D: on the coarse still water (dx =
+/// 4 cm, 1 m deep, to 0.5 s), on a lattice column (x = 0.5 m lies between the columns at 0.48
+/// and 0.52; 0.54 is one) it reads the depth within 0.1 dx from the start to the end
+/// (measured 2026-12-24: worst 0.017 dx on both), and the `Top` gauge on the same line within
+/// dx/2. On the column next to a wall it reads low, since the wall's particles are not in its
+/// sum and the kernel is cut there: measured worst 0.37 dx, asserted within dx/2.
+#[test]
+fn a_kernel_water_level_gauge_reads_the_depth_of_still_water_in_2d() {
+    let text = std::fs::read_to_string(common::asset("hydrostatic.ron")).unwrap();
+    let probes = "probes: [WaterLevel(name: \"between\", x: 0.5, method: Kernel), \
+                  WaterLevel(name: \"on\", x: 0.54, method: Kernel), \
+                  WaterLevel(name: \"wall\", x: 0.02, method: Kernel), \
+                  WaterLevel(name: \"top\", x: 0.5)],";
+    let start = text.find("probes: [").unwrap();
+    let end = start + text[start..].find("],").unwrap() + 2;
+    let text = format!("{}{probes}{}", &text[..start], &text[end..]);
+    let s = terrasph::scenario::load_str(
+        &text,
+        "hydrostatic.ron",
+        &["resolution.dx=0.04".into(), "time.end=0.5".into()],
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = terrasph::engine::from_scenario::scene_from_scenario(&s).unwrap().build().unwrap();
+    sim.record_probes(0.05);
+    sim.run(|_| true).unwrap();
+    let (depth, dx) = (1.0, 0.04);
+    let rows = sim.probe_history();
+    assert!(rows.len() >= 10, "{} rows", rows.len());
+    for (k, name, tol) in [(1, "between", 0.1), (2, "on", 0.1), (3, "wall", 0.5), (4, "top", 0.5)] {
+        let worst = rows
+            .iter()
+            .map(|r| (r[k] - depth) / dx)
+            .fold(0.0, |a: f64, e| if e.is_nan() { f64::INFINITY } else { a.max(e.abs()) });
+        eprintln!("2D gauge {name}: at 0.5 s {:.4} m, worst |h - H| {worst:.4} dx", rows.last().unwrap()[k]);
+        assert!(worst <= tol, "{name}: worst |h - H| {worst} dx");
+    }
+}

@@ -12,7 +12,10 @@ fn the_kleefsman_dam_break_reaches_the_gauges_in_order_and_hits_the_block() {
     // 1.3 m of water (13 whole columns at 0.1 m) instead of 1.228 m, so that the last column
     // stands dx/2 from the tank's end wall; 3.22 m is no whole number of dx (the box wall's
     // rows are spread over it)
-    let sets = ["bodies.0.shape.min=(1.92, 0.0, 0.0)".to_string()];
+    // and the `Top` gauges: at dx = 0.1 m the front is thinner than h = 0.13 m, which the
+    // scene's kernel gauges read as no water (docs/scenario-reference.md)
+    let mut sets = vec!["bodies.0.shape.min=(1.92, 0.0, 0.0)".to_string()];
+    sets.extend((0..4).map(|k| format!("probes.{k}.method=Top")));
     let (model, info) = simulate(&spec(0.1, 0.5, &sets), &mut |_| {}).unwrap();
     eprintln!("{} particles, {} steps", info.particles, info.steps);
     let exp = experiment().unwrap();

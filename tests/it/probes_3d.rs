@@ -2,7 +2,8 @@
 //! at (x, z) reads the free surface of still water in a box; a `Crater` probe about
 //! (x_c, z_c) reads a hole dug in a soil layer (by an outlet that removes its soil in the
 //! first step) with the hole's depth, width and mass, and its disc leaves out the hole a
-//! square band would reach.
+//! square band would reach. The kernel gauge (`method: Kernel`) reads the same still water on
+//! and between lattice columns.
 
 use crate::common;
 
@@ -101,3 +102,48 @@ fn a_3d_crater_probe_measures_a_hole_dug_in_a_soil_layer() {
     // column (−2, −2) is in the square band, not in the disc (8 dx² > 4 dx²)
     assert!(beside[0].abs() < tol && beside[1] == 0.0, "{beside:?}");
 }
+
+/// The kernel water-level gauge (`method: Kernel`) on the still water of the test above: on a
+/// lattice column, between two columns and at a corner of four, it reads the depth within
+/// [`KERNEL_GAUGE_TOLERANCE`] dx from the start to 0.5 s, and no water on the wall's line.
+#[test]
+fn a_3d_kernel_water_level_gauge_reads_the_depth_on_and_between_lattice_columns() {
+    let text = std::fs::read_to_string(common::asset("still_water_3d.ron")).unwrap();
+    // the lattice columns stand at (k + ½) dx = 0.02, 0.06, …: 0.22 is one, 0.24 between two
+    let probes = "probes: [WaterLevel(name: \"on\", x: 0.22, z: 0.18, method: Kernel), \
+                  WaterLevel(name: \"between\", x: 0.24, z: 0.18, method: Kernel), \
+                  WaterLevel(name: \"corner\", x: 0.24, z: 0.20, method: Kernel), \
+                  WaterLevel(name: \"wall\", x: 0.22, z: 0.48, method: Kernel)],";
+    let start = text.find("probes: [").unwrap();
+    let end = start + text[start..].find("],").unwrap() + 2;
+    let text = format!("{}{probes}{}", &text[..start], &text[end..]);
+    let s = terrasph::scenario::load_str(
+        &text,
+        "still_water_3d.ron",
+        &["resolution.dx=0.04".into(), "time.end=0.5".into()],
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = scene3_from_scenario(&s).unwrap().build().unwrap();
+    sim.record_probes(0.05);
+    sim.run(|_| true).unwrap();
+    let (depth, dx) = (0.4, 0.04);
+    let rows = sim.probe_history();
+    assert!(rows.len() >= 10, "{} rows", rows.len());
+    for (k, name) in [(1, "on"), (2, "between"), (3, "corner")] {
+        let errs: Vec<f64> = rows.iter().map(|r| (r[k] - depth) / dx).collect();
+        let worst =
+            errs.iter().fold(0.0, |a: f64, &e| if e.is_nan() { f64::INFINITY } else { a.max(e.abs()) });
+        eprintln!(
+            "3D kernel gauge {name}: (h - H)/dx at the start {:+.4}, at 0.5 s {:+.4}, worst {worst:.4}",
+            errs[0],
+            errs[errs.len() - 1]
+        );
+        assert!(worst <= KERNEL_GAUGE_TOLERANCE, "{name}: worst |h - H| {worst} dx");
+    }
+    assert!(rows.iter().all(|r| r[4].is_nan()), "{:?}", rows.last());
+}
+
+/// How close the kernel gauge reads still water's depth, in dx: measured 2026-12-24, worst
+/// 0.070 / 0.069 / 0.073 dx (on / between / corner) over 0.5 s, against the `Top` gauge's dx/2
+/// bound above.
+const KERNEL_GAUGE_TOLERANCE: f64 = 0.1;

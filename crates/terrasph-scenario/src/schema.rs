@@ -564,6 +564,32 @@ pub struct Output {
     pub probe_every: Option<f64>,
 }
 
+/// How a [`Probe::WaterLevel`] finds the free surface above its line.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LevelMethod {
+    /// The highest particle that is not a wall particle within dx/2 of the line (in 3D,
+    /// within dx/2 in x and in z), plus dx/2. Exact on a lattice at rest; in a moving flow the reading jumps as particles
+    /// enter and leave the dx-wide column, and one drop of spray above the surface sets it.
+    #[default]
+    Top,
+    /// The highest point of the line where the kernel sum of the volume of the particles that
+    /// are not wall particles, Σ_j (m_j/ρ_j) W(x − x_j), is at least 1/2: the SPH-interpolated
+    /// water fraction, which is 1 inside the water and falls through 1/2 at its surface (the
+    /// water-level gauge of SPH codes, e.g. DualSPHysics's). Smooth in time and between
+    /// lattice columns (still water: within 0.1 dx of the depth, `tests/it/hydrostatic.rs`,
+    /// `tests/it/probes_3d.rs`). Within 2h of a wall it reads low (0.37 dx measured on the
+    /// column next to a particle wall: the wall's particles are not in the sum); a film
+    /// thinner than about h reads as no water (NaN).
+    Kernel,
+}
+
+impl LevelMethod {
+    /// Whether this is the default, [`LevelMethod::Top`] (left out when written).
+    pub fn is_top(&self) -> bool {
+        *self == LevelMethod::Top
+    }
+}
+
 /// A measurement recorded at every output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Probe {
@@ -591,6 +617,9 @@ pub enum Probe {
         /// in a 2D one.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         z: Option<f64>,
+        /// How the surface is found. Default `Top`.
+        #[serde(default, skip_serializing_if = "LevelMethod::is_top")]
+        method: LevelMethod,
     },
     /// Force of the particles on a named wall, N per metre of depth (2D).
     WallForce {

@@ -15,7 +15,7 @@ use crate::ground::error::BuildError;
 use crate::physics::inflow::{InflowSpec, NozzleSection, NozzleSpec, OutletSpec, ReservoirSpec};
 use crate::physics::water::ViscosityModel;
 use crate::scene::{MaterialSpec, ParticleSpec, Scene, SoilSpec, WallMotionSpec, WaterSpec};
-use crate::services::probes::{Probe, ProbeKind};
+use crate::services::probes::{LevelGauge, Probe, ProbeKind};
 use glam::{DVec2, DVec3};
 use terrasph_core::constitutive::{
     DruckerPrager, ElasticParams, MohrCoulomb, YieldCriterion, geostatic as geostatic_stress, k0_default,
@@ -373,8 +373,12 @@ pub fn scene_of<V: Vector>(s: &sc::Scenario) -> Result<Scene<V>, BuildError> {
             sc::Probe::Pressure { name, at } => (name, ProbeKind::Pressure(v(*at))),
             sc::Probe::Velocity { name, at } => (name, ProbeKind::Velocity(v(*at))),
             // z of a vertical line: 0 (unused) in 2D
-            sc::Probe::WaterLevel { name, x, z } => {
-                (name, ProbeKind::WaterLevel { x: *x, z: z.unwrap_or(0.0) })
+            sc::Probe::WaterLevel { name, x, z, method } => {
+                let gauge = match method {
+                    sc::LevelMethod::Top => LevelGauge::Top,
+                    sc::LevelMethod::Kernel => LevelGauge::Kernel,
+                };
+                (name, ProbeKind::WaterLevel { x: *x, z: z.unwrap_or(0.0), gauge })
             }
             sc::Probe::Front { name, origin } => (name, ProbeKind::Front(*origin)),
             sc::Probe::Crater { name, x, z, half_width } => {

@@ -20,14 +20,15 @@ pub enum ProbeKind<V: Vector> {
     Pressure(V),
     /// Velocity at a point, Shepard-interpolated \[m/s\].
     Velocity(V),
-    /// Free-surface height along the vertical line x (in 3D the line (x, z)): the highest
-    /// fluid particle within dx/2 of the line along x (in 3D along x and along z: the column
-    /// dx × dx about it), plus dx/2 \[m\]; NaN where there is no fluid.
+    /// Free-surface height along the vertical line x (in 3D the line (x, z)) \[m\], found by
+    /// `gauge`; NaN where there is no fluid.
     WaterLevel {
         /// Abscissa of the line \[m\].
         x: f64,
         /// z of the line in 3D \[m\] (unused in 2D).
         z: f64,
+        /// How the surface is found.
+        gauge: LevelGauge,
     },
     /// Force the fluid exerts on a wall (by wall index) \[N, N/m in 2D\].
     WallForce(usize),
@@ -50,6 +51,26 @@ pub enum ProbeKind<V: Vector> {
     /// by inlets \[J/m\] ([`crate::crater::kinetic_and_potential`]).
     PhaseEnergy,
 }
+
+/// How a [`ProbeKind::WaterLevel`] finds the free surface ("fluid": any particle that is
+/// not a wall particle).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LevelGauge {
+    /// The highest fluid particle within dx/2 of the line along x (in 3D along x and along z:
+    /// the column dx × dx about it), plus dx/2.
+    Top,
+    /// The highest point of the line where the kernel sum of the fluid's volume
+    /// Σ_j (m_j/ρ_j) W(x − x_j) is at least [`KERNEL_LEVEL_FRACTION`], between samples
+    /// [`KERNEL_LEVEL_STEPS`] per dx apart, linearly interpolated.
+    Kernel,
+}
+
+/// The fluid fraction at the surface of the [`LevelGauge::Kernel`] gauge \[-\]: the kernel
+/// sum Σ V_j W is ≈ 1 inside the fluid and ≈ 1/2 at its surface, where half the support is
+/// filled.
+pub const KERNEL_LEVEL_FRACTION: f64 = 0.5;
+/// Samples per dx along the line of the [`LevelGauge::Kernel`] gauge.
+pub const KERNEL_LEVEL_STEPS: f64 = 4.0;
 
 /// The phase a probe sorts a material into.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -192,7 +213,10 @@ impl<V: Vector> Probe<V> {
                 let v = shepard(at).1;
                 (0..V::DIM).map(|a| v.get(a)).collect()
             }
-            ProbeKind::WaterLevel { x, z } => {
+            ProbeKind::WaterLevel { x, z, gauge: LevelGauge::Kernel } => {
+                vec![kernel_level(cache, &fluid, kernel, x, z, set.dx)]
+            }
+            ProbeKind::WaterLevel { x, z, gauge: LevelGauge::Top } => {
                 let near = |i: usize| {
                     let p = cache.pos[i];
                     (p.get(0) - x).abs() <= 0.5 * set.dx
@@ -306,4 +330,62 @@ impl<V: Vector> ProbeSet<V> {
     pub fn wall_force(&self, cache: &ParticleCache<V>, wall: usize) -> V {
         with_kernel!(self.kernel, self.h, V::DIM, |k| wall_force(cache, self, wall, k))
     }
+}
+
+/// The [`LevelGauge::Kernel`] water level on the vertical line (x, ·, z) \[m\]: the highest
+/// height y where c(y) = Σ_j (m_j/ρ_j) W(|(x, y, z) − x_j|) over the fluid particles reaches
+/// [`KERNEL_LEVEL_FRACTION`], scanning down from above the highest fluid particle near the line
+/// in steps of dx/[`KERNEL_LEVEL_STEPS`] and interpolating linearly between the two samples
+/// about the crossing; NaN where c stays below it (no fluid, or a film thinner than about h).
+fn kernel_level<V: Vector, K: Kernel>(
+    cache: &ParticleCache<V>,
+    fluid: &impl Fn(usize) -> bool,
+    kernel: K,
+    x: f64,
+    z: f64,
+    dx: f64,
+) -> f64 {
+    let support = kernel.support();
+    let on_line = |y: f64| {
+        let mut at = V::ZERO;
+        at.set(0, x);
+        at.set(1, y);
+        if V::DIM == 3 {
+            at.set(2, z);
+        }
+        at
+    };
+    // the fluid particles within the support of the line (the horizontal distance)
+    let near: Vec<usize> = (0..cache.len())
+        .filter(|&i| {
+            let mut d = cache.grid.min_image(on_line(cache.pos[i].get(1)) - cache.pos[i]);
+            d.set(1, 0.0);
+            fluid(i) && d.length_squared() < support * support
+        })
+        .collect();
+    let Some(top) = near.iter().map(|&i| cache.pos[i].get(1)).reduce(f64::max) else { return f64::NAN };
+    let bottom = near.iter().map(|&i| cache.pos[i].get(1)).fold(f64::INFINITY, f64::min) - support;
+    let fraction = |y: f64| {
+        let at = on_line(y);
+        near.iter()
+            .map(|&i| {
+                let r = cache.grid.min_image(at - cache.pos[i]).length();
+                if r < support { kernel.w(r) * cache.mass[i] / cache.rho[i] } else { 0.0 }
+            })
+            .sum::<f64>()
+    };
+    // from a support above the highest particle (c = 0 there) down to a support below the
+    // lowest, the sample above the last one in `c_above`
+    let step = dx / KERNEL_LEVEL_STEPS;
+    let mut c_above = 0.0;
+    let mut y = top + support - step;
+    while y >= bottom {
+        let c = fraction(y);
+        if c >= KERNEL_LEVEL_FRACTION {
+            return y + step * (c - KERNEL_LEVEL_FRACTION) / (c - c_above);
+        }
+        c_above = c;
+        y -= step;
+    }
+    f64::NAN
 }

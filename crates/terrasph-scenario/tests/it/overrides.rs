@@ -42,7 +42,10 @@ fn field_inside_an_enum_variant_with_or_without_its_name() {
     set(&mut s, "bodies.0.shape.Rectangle.min.y=0.1").unwrap();
     assert_eq!(s.bodies[0].shape, Shape::Rectangle { min: (0.0, 0.1), max: (0.3, 0.5) });
     set(&mut s, "probes.1.x=0.8").unwrap();
-    assert_eq!(s.probes[1], Probe::WaterLevel { name: "h_right".into(), x: 0.8, z: None });
+    assert_eq!(
+        s.probes[1],
+        Probe::WaterLevel { name: "h_right".into(), x: 0.8, z: None, method: LevelMethod::Top }
+    );
 }
 
 #[test]

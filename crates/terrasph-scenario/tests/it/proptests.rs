@@ -130,13 +130,14 @@ fn wild_scenario() -> impl Strategy<Value = Scenario> {
             prop::option::of(wild_point()),
             prop::option::of((wild_point(), wild_point())),
             prop::collection::vec(
-                (names, wild_point(), wild_f64(), 0u8..5).prop_map(|(n, at, x, kind)| {
+                (names, wild_point(), wild_f64(), 0u8..6).prop_map(|(n, at, x, kind)| {
                     let name = n.to_string();
                     match kind {
                         0 => Probe::Pressure { name, at: at.into() },
                         1 => Probe::Velocity { name, at: at.into() },
-                        2 => Probe::WaterLevel { name, x, z: None },
-                        3 => Probe::Front { name, origin: x },
+                        2 => Probe::WaterLevel { name, x, z: None, method: LevelMethod::Top },
+                        3 => Probe::WaterLevel { name, x, z: None, method: LevelMethod::Kernel },
+                        4 => Probe::Front { name, origin: x },
                         _ => Probe::WallForce { name, wall: "water".into() },
                     }
                 }),

@@ -58,7 +58,7 @@ const MAXIMAL: &str = r#"(
     probes: [
         Pressure(name: "p", at: (0.5, 0.5)),
         Velocity(name: "v", at: (0.5, 0.5)),
-        WaterLevel(name: "h", x: 0.5, z: 0.5),
+        WaterLevel(name: "h", x: 0.5, z: 0.5, method: Kernel),
         WallForce(name: "f", wall: "a"),
         Front(name: "x", origin: 0.0),
         Crater(name: "c", x: 0.5, z: 0.5, half_width: 0.1),

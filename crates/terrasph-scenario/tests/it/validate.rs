@@ -288,7 +288,13 @@ fn every_number_must_be_finite() {
         (|s| s.domain = Some(Domain { min: (f64::NAN, 0.0).into(), max: (1.0, 1.0).into() }), "domain.min"),
         (|s| s.output.every = f64::NAN, "output.every"),
         (|s| s.probes[0] = Probe::Pressure { name: "p".into(), at: (f64::NAN, 0.0).into() }, "probes[0].at"),
-        (|s| s.probes[1] = Probe::WaterLevel { name: "h".into(), x: f64::NAN, z: None }, "probes[1].x"),
+        (
+            |s| {
+                s.probes[1] =
+                    Probe::WaterLevel { name: "h".into(), x: f64::NAN, z: None, method: LevelMethod::Top }
+            },
+            "probes[1].x",
+        ),
         (|s| s.probes[2] = Probe::Front { name: "f".into(), origin: f64::INFINITY }, "probes[2].origin"),
     ];
     for (edit, path) in cases {
@@ -577,8 +583,9 @@ fn probe_rules() {
         single(&p, "probes[0].at"),
         "probe point (1.5, 0.1) m lies outside the walls' bounding box (-0.005, -0.005)–(1.005, 0.605) m"
     );
-    let p =
-        problems_after(minimal(), |s| s.probes[1] = Probe::WaterLevel { name: "h".into(), x: -0.5, z: None });
+    let p = problems_after(minimal(), |s| {
+        s.probes[1] = Probe::WaterLevel { name: "h".into(), x: -0.5, z: None, method: LevelMethod::Top }
+    });
     assert_eq!(
         single(&p, "probes[1].x"),
         "probe line x -0.5 m lies outside the walls' bounding box, x from -0.005 to 1.005 m"
