@@ -43,20 +43,11 @@ fn still_water_keeps_hydrostatic_pressure_and_stays_still() {
 /// sum and the kernel is cut there: measured worst 0.37 dx, asserted within dx/2.
 #[test]
 fn a_kernel_water_level_gauge_reads_the_depth_of_still_water_in_2d() {
-    let text = std::fs::read_to_string(common::asset("hydrostatic.ron")).unwrap();
     let probes = "probes: [WaterLevel(name: \"between\", x: 0.5, method: Kernel), \
                   WaterLevel(name: \"on\", x: 0.54, method: Kernel), \
                   WaterLevel(name: \"wall\", x: 0.02, method: Kernel), \
                   WaterLevel(name: \"top\", x: 0.5)],";
-    let start = text.find("probes: [").unwrap();
-    let end = start + text[start..].find("],").unwrap() + 2;
-    let text = format!("{}{probes}{}", &text[..start], &text[end..]);
-    let s = terrasph::scenario::load_str(
-        &text,
-        "hydrostatic.ron",
-        &["resolution.dx=0.04".into(), "time.end=0.5".into()],
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let s = common::load_with_probes("hydrostatic.ron", probes, &["resolution.dx=0.04", "time.end=0.5"]);
     let mut sim = terrasph::engine::from_scenario::scene_from_scenario(&s).unwrap().build().unwrap();
     sim.record_probes(0.05);
     sim.run(|_| true).unwrap();

@@ -13,18 +13,9 @@ use terrasph::engine::from_scenario::scene3_from_scenario;
 fn a_3d_water_level_probe_reads_the_depth_of_still_water() {
     // still_water_3d.ron at dx = 0.04 m: 0.4 m of water, 10 particles across; three lines:
     // two through the water, one through the wall shell (z = 0.46 m: wall particles only)
-    let text = std::fs::read_to_string(common::asset("still_water_3d.ron")).unwrap();
     let probes = "probes: [WaterLevel(name: \"centre\", x: 0.22, z: 0.18), \
                   WaterLevel(name: \"side\", x: 0.06, z: 0.34), WaterLevel(name: \"wall\", x: 0.22, z: 0.46)],";
-    let start = text.find("probes: [").unwrap();
-    let end = start + text[start..].find("],").unwrap() + 2;
-    let text = format!("{}{probes}{}", &text[..start], &text[end..]);
-    let s = terrasph::scenario::load_str(
-        &text,
-        "still_water_3d.ron",
-        &["resolution.dx=0.04".into(), "time.end=0.5".into()],
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let s = common::load_with_probes("still_water_3d.ron", probes, &["resolution.dx=0.04", "time.end=0.5"]);
     let mut sim = scene3_from_scenario(&s).unwrap().build().unwrap();
     sim.record_probes(0.05);
     sim.run(|_| true).unwrap();
@@ -108,21 +99,12 @@ fn a_3d_crater_probe_measures_a_hole_dug_in_a_soil_layer() {
 /// [`KERNEL_GAUGE_TOLERANCE`] dx from the start to 0.5 s, and no water on the wall's line.
 #[test]
 fn a_3d_kernel_water_level_gauge_reads_the_depth_on_and_between_lattice_columns() {
-    let text = std::fs::read_to_string(common::asset("still_water_3d.ron")).unwrap();
     // the lattice columns stand at (k + ½) dx = 0.02, 0.06, …: 0.22 is one, 0.24 between two
     let probes = "probes: [WaterLevel(name: \"on\", x: 0.22, z: 0.18, method: Kernel), \
                   WaterLevel(name: \"between\", x: 0.24, z: 0.18, method: Kernel), \
                   WaterLevel(name: \"corner\", x: 0.24, z: 0.20, method: Kernel), \
                   WaterLevel(name: \"wall\", x: 0.22, z: 0.48, method: Kernel)],";
-    let start = text.find("probes: [").unwrap();
-    let end = start + text[start..].find("],").unwrap() + 2;
-    let text = format!("{}{probes}{}", &text[..start], &text[end..]);
-    let s = terrasph::scenario::load_str(
-        &text,
-        "still_water_3d.ron",
-        &["resolution.dx=0.04".into(), "time.end=0.5".into()],
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let s = common::load_with_probes("still_water_3d.ron", probes, &["resolution.dx=0.04", "time.end=0.5"]);
     let mut sim = scene3_from_scenario(&s).unwrap().build().unwrap();
     sim.record_probes(0.05);
     sim.run(|_| true).unwrap();

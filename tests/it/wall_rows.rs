@@ -23,7 +23,9 @@ fn check_rows(file: &str, sets: &[&str], steps: usize) -> (usize, usize, u64) {
         let rows = sim.world.resource::<BoundaryFluidRows>();
         assert!(rows.is_current(cache), "{file}: rows not derived from this step's list");
         let boundary = |f: usize| cache.materials[cache.mat[f] as usize].boundary;
-        for (k, &w) in cache.boundary.iter().enumerate() {
+        // a slot that is not a wall particle has no row
+        assert!((0..cache.len()).filter(|&f| !boundary(f)).all(|f| rows.row(f).is_empty()), "{file}");
+        for &w in &cache.boundary {
             let w = w as usize;
             let mut want = Vec::new();
             cache.neighbours.for_each(w, |f| {
@@ -31,7 +33,7 @@ fn check_rows(file: &str, sets: &[&str], steps: usize) -> (usize, usize, u64) {
                     want.push(f as u32);
                 }
             });
-            assert_eq!(rows.row(k), &want[..], "{file}: row of wall slot {w}");
+            assert_eq!(rows.row(w), &want[..], "{file}: row of wall slot {w}");
             assert_eq!(rows.sees_fluid(w), !want.is_empty());
             if want.is_empty() {
                 blind += 1;

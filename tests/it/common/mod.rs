@@ -17,6 +17,17 @@ pub fn load(name: &str, sets: &[&str]) -> sc::Scenario {
     sc::load(&asset(name), &sets).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Load a shipped scenario with its `probes: [...]` list replaced by `probes` (the RON text
+/// of the list, `probes: [...],`) and `--set`-style overrides.
+pub fn load_with_probes(name: &str, probes: &str, sets: &[&str]) -> sc::Scenario {
+    let text = std::fs::read_to_string(asset(name)).unwrap();
+    let start = text.find("probes: [").unwrap_or_else(|| panic!("{name} has no probes"));
+    let end = start + text[start..].find("],").unwrap() + 2;
+    let text = format!("{}{probes}{}", &text[..start], &text[end..]);
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    sc::load_str(&text, name, &sets).unwrap_or_else(|e| panic!("{e}"))
+}
+
 /// Build the simulation of a shipped scenario.
 pub fn build(name: &str, sets: &[&str]) -> Simulation<DVec2> {
     scene_from_scenario(&load(name, sets)).unwrap().build().unwrap()

@@ -7,7 +7,8 @@
 //! branch the processor cannot predict. [`ListRows`] holds the entries that pass a test,
 //! derived once per build of the neighbour list (with a Verlet skin, once per re-sort): the
 //! same entries in the same order as the full row with the others skipped, so a pass over
-//! them gives the same sums bit for bit. `physics/seepage/coupling.rs` keeps one.
+//! them gives the same sums bit for bit. `physics/seepage/coupling.rs` keeps one, and
+//! [`crate::ground::boundary_rows`] is one (the wall particles' fluid neighbours).
 
 use crate::ground::cache::ParticleCache;
 use rayon::prelude::*;
@@ -30,12 +31,13 @@ pub struct ListRows {
 
 impl ListRows {
     /// Derive the rows again when the cache's neighbour list changed since the last call:
-    /// slot i's row is its listed neighbours j with `keep(i, j)`, in the list's order. A
-    /// holder calls it with the same test every time (the rows are not derived again for a
-    /// new test over the same list).
+    /// slot i's row is empty unless `has_row(i)`, and then its listed neighbours j with
+    /// `keep(i, j)`, in the list's order. A holder calls it with the same tests every time
+    /// (the rows are not derived again for new tests over the same list).
     pub fn refresh<V: Vector>(
         &mut self,
         cache: &ParticleCache<V>,
+        has_row: impl Fn(usize) -> bool + Sync,
         keep: impl Fn(usize, usize) -> bool + Sync,
     ) {
         if self.is_current(cache) {
@@ -50,11 +52,13 @@ impl ListRows {
             index.clear();
             start.push(0);
             for i in k * CHUNK..((k + 1) * CHUNK).min(len) {
-                cache.neighbours.for_each(i, |j| {
-                    if keep(i, j) {
-                        index.push(j as u32);
-                    }
-                });
+                if has_row(i) {
+                    cache.neighbours.for_each(i, |j| {
+                        if keep(i, j) {
+                            index.push(j as u32);
+                        }
+                    });
+                }
                 start.push(index.len() as u32);
             }
         });
@@ -66,9 +70,13 @@ impl ListRows {
         builds != 0 && builds == self.list_builds && self.len == cache.len()
     }
 
-    /// Slot i's kept neighbours, in the list's order (call [`ListRows::refresh`] first).
+    /// Slot i's kept neighbours, in the list's order (call [`ListRows::refresh`] first; empty
+    /// for a slot beyond the rows).
     #[inline]
     pub fn row(&self, i: usize) -> &[u32] {
+        if i >= self.len {
+            return &[];
+        }
         let (start, index) = &self.chunks[i / CHUNK];
         let l = i % CHUNK;
         &index[start[l] as usize..start[l + 1] as usize]

@@ -64,7 +64,11 @@ pub fn coupled_rows<V: Vector>(cache: &ParticleCache<V>, seepage: &SeepageMateri
     let mat = &cache.mat;
     let is_soil = |i: usize| seepage.soil.get(mat[i] as usize).is_some_and(Option::is_some);
     let is_water = |i: usize| seepage.water.get(mat[i] as usize).copied().unwrap_or(false);
-    rows.refresh(cache, |i, j| (is_soil(i) && is_water(j)) || (is_water(i) && is_soil(j)));
+    rows.refresh(
+        cache,
+        |i| is_soil(i) || is_water(i),
+        |i, j| (is_soil(i) && is_water(j)) || (is_water(i) && is_soil(j)),
+    );
 }
 
 /// The largest step the time-step criteria allow next to water of sound speed c: C h/c

@@ -125,11 +125,10 @@ fn pass<V: Vector, K: Kernel>(
         cache
             .boundary
             .par_iter()
-            .enumerate()
             .with_min_len(128)
-            .map(|(k, &w)| {
+            .map(|&w| {
                 let w = w as usize;
-                let row = rows.row(k);
+                let row = rows.row(w);
                 if row.is_empty() {
                     return None;
                 }
