@@ -7,6 +7,7 @@ mod bevy_app;
 mod build_props;
 mod common;
 mod dam_break;
+mod decomposition;
 mod embedding;
 mod engine;
 mod extremes;

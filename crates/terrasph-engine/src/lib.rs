@@ -22,6 +22,7 @@ pub mod services;
 pub mod app;
 pub mod build;
 pub mod checkpoint;
+pub mod decompose;
 pub mod from_scenario;
 pub mod limits;
 pub mod plugin_sections;

@@ -115,8 +115,11 @@ pub struct Summary {
     pub materials: Vec<MaterialReport>,
     /// Plugins scheduled.
     pub plugins: Vec<&'static str>,
-    /// Threads used.
+    /// Threads used (per rank in a run over several).
     pub threads: usize,
+    /// Ranks of a run over several (`Simulation::decompose`); absent in one process.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ranks: Option<usize>,
     /// Frames written.
     pub frames: usize,
     /// Units note.
@@ -185,6 +188,20 @@ impl<V: Vector> Simulation<V> {
         s.next_frame = plan.every;
         Ok(())
     }
+    /// The output plan of a rank other than 0 in a decomposed run: it writes no files but
+    /// takes part in every frame, which rank 0 writes (`attach_output` there). Sends frame 0
+    /// now, as `attach_output` writes it.
+    pub fn attach_output_plan(&mut self, plan: OutputPlan) -> Result<(), SimError> {
+        {
+            let mut s = self.world.resource_mut::<OutputState>();
+            s.plan = Some(plan);
+            s.next_frame = 0.0;
+            s.next_probe = 0.0;
+        }
+        crate::services::output::write_frame_now::<V>(&mut self.world)?;
+        self.world.resource_mut::<OutputState>().next_frame = plan.every;
+        Ok(())
+    }
     /// Sample probes without files (keeps every row in memory): for tests and studies.
     pub fn record_probes(&mut self, probe_every: f64) {
         let mut s = self.world.resource_mut::<OutputState>();
@@ -241,9 +258,10 @@ impl<V: Vector> Simulation<V> {
     /// Write a final frame if the last one is not at the current time, and flush probes.
     pub fn flush(&mut self) -> Result<(), SimError> {
         let t = self.clock().time;
+        let here = crate::services::output::frames_due_here(&self.world);
         let needs_frame = {
             let s = self.world.resource::<OutputState>();
-            s.dir.is_some() && s.plan.is_some_and(|p| s.next_frame - p.every < t - 1e-9 * p.every)
+            here && s.plan.is_some_and(|p| s.next_frame - p.every < t - 1e-9 * p.every)
         };
         if needs_frame {
             crate::services::output::write_frame_now::<V>(&mut self.world)?;
@@ -295,6 +313,7 @@ impl<V: Vector> Simulation<V> {
             materials: self.materials.clone(),
             plugins: self.plugins.clone(),
             threads: rayon::current_num_threads(),
+            ranks: self.rank().map(|r| r.1),
             frames: self.world.resource::<OutputState>().frames_written,
             stage_seconds: self.world.resource::<crate::ground::profile::StageTimes>().table(),
             energy: crate::services::energy::EnergyReport::new(
@@ -319,9 +338,10 @@ impl<V: Vector> Simulation<V> {
             },
         }
     }
-    /// Positions, velocities, densities and pressures by particle id (for tests).
+    /// Positions, velocities, densities and pressures by particle id (for tests); in a
+    /// decomposed run this rank's own particles ([`Simulation::gather_particles`]: every rank's).
     pub fn particles(&mut self) -> Vec<ParticleState<V>> {
-        let mut q = self.world.query::<(
+        let mut q = self.world.query_filtered::<(
             &ParticleId,
             &MaterialId,
             &Position<V>,
@@ -329,7 +349,7 @@ impl<V: Vector> Simulation<V> {
             &Density,
             &Pressure,
             &InitialPosition<V>,
-        )>();
+        ), Without<Ghost>>();
         let mut v: Vec<ParticleState<V>> = q
             .iter(&self.world)
             .map(|(id, m, x, v, rho, p, x0)| ParticleState {

@@ -82,6 +82,9 @@ impl<V: Vector> Simulation<V> {
     /// The state now, at a step boundary, as a checkpoint. Flushes the time series first,
     /// so the rows it counts are on disk.
     pub fn checkpoint(&mut self, scene_tag: u64) -> Result<Checkpoint<V>, SimError> {
+        if self.world.contains_resource::<crate::ground::comm::Comm>() {
+            return Err(SimError::Decomposed("a checkpoint"));
+        }
         if let Some(csv) = self.world.resource_mut::<OutputState>().probes_csv.as_mut() {
             csv.flush()?;
         }

@@ -83,6 +83,9 @@ pub struct ParticleCache<V: Vector> {
     pub volume: Vec<f64>,
     /// Sorted indices of boundary particles.
     pub boundary: Vec<u32>,
+    /// Whether each sorted particle is a ghost of another rank (`services::halo`); empty in
+    /// a run of one process. The time step and the wall checks skip ghost rows.
+    pub ghost: Vec<bool>,
     /// Entity index → sorted index (for write-back in table order).
     pub lut: Vec<u32>,
     /// Per-material constants.
@@ -137,6 +140,7 @@ impl<V: Vector> ParticleCache<V> {
             stress_r2: Vec::new(),
             volume: Vec::new(),
             boundary: Vec::new(),
+            ghost: Vec::new(),
             lut: Vec::new(),
             materials: Vec::new(),
             has_stress: false,
@@ -177,6 +181,12 @@ impl<V: Vector> ParticleCache<V> {
     /// Whether the cache is empty.
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
+    }
+
+    /// Whether sorted particle `i` is a ghost of another rank (see [`ParticleCache::ghost`]).
+    #[inline]
+    pub fn is_ghost(&self, i: usize) -> bool {
+        self.ghost.get(i).copied().unwrap_or(false)
     }
 
     /// Sorted index of an entity.

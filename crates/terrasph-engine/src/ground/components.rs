@@ -112,3 +112,10 @@ impl<V: Vector> ParticleBundle<V> {
         }
     }
 }
+
+/// Marks a ghost: a copy of a particle another rank owns, within the halo of this rank's
+/// sub-domain (`services::halo`). Its state is overwritten from the owner before each
+/// evaluation; the neighbour loops read it, and nothing global (time step, energy, watchdog,
+/// frames) counts it. Only a decomposed run has ghosts.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Ghost;

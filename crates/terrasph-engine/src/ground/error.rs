@@ -212,4 +212,7 @@ pub enum SimError {
     /// Writing output failed.
     #[error(transparent)]
     Output(#[from] terrasph_io::OutputError),
+    /// Not yet supported in a run over several ranks (`Simulation::decompose`).
+    #[error("{0} is not supported yet in a run over several ranks")]
+    Decomposed(&'static str),
 }

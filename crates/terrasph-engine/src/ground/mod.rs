@@ -7,6 +7,7 @@
 
 pub mod boundary_rows;
 pub mod cache;
+pub mod comm;
 pub mod components;
 pub mod config;
 pub mod error;

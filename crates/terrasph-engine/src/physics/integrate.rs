@@ -37,20 +37,31 @@ pub fn step_bound<V: Vector>(
     if let Some(dt) = config.dt_fixed {
         return StepBound { dt, limit: StepLimit::Fixed };
     }
+    finish_bound(particles_bound(cache, mats, config), config, dt_prev, time, stop_at)
+}
+
+/// The smallest of Eqs. 48–50 over the cache's moving particles, ghosts of other ranks
+/// skipped (the first smallest in the cache's order).
+pub fn particles_bound<V: Vector>(
+    cache: &ParticleCache<V>,
+    mats: &[crate::ground::materials::MaterialInfo],
+    config: &SimConfig<V>,
+) -> StepBound {
     let (h, cfl) = (config.h, config.cfl);
     // Fixed chunks, each a plain loop (no call per particle), reduced in order: the first
     // smallest bound in the cache's order, as a reduction over single particles gives.
     const CHUNK: usize = 1024;
-    let mut b = cache
+    cache
         .mat
         .par_chunks(CHUNK)
         .zip(cache.c.par_chunks(CHUNK))
         .zip(cache.rates.par_chunks(CHUNK))
-        .map(|((mat, c), rates)| {
+        .enumerate()
+        .map(|(chunk, ((mat, c), rates))| {
             let mut b = StepBound::NONE;
-            for ((&k, &c), r) in mat.iter().zip(c).zip(rates) {
+            for (i, ((&k, &c), r)) in mat.iter().zip(c).zip(rates).enumerate() {
                 let m = &mats[k as usize];
-                if m.boundary {
+                if m.boundary || cache.is_ghost(chunk * CHUNK + i) {
                     continue;
                 }
                 b = b.min(particle_bound(
@@ -66,7 +77,18 @@ pub fn step_bound<V: Vector>(
             }
             b
         })
-        .reduce(|| StepBound::NONE, StepBound::min);
+        .reduce(|| StepBound::NONE, StepBound::min)
+}
+
+/// `b` (the particles' bound) limited by `dt_max`, the drag, the growth limit and the end
+/// time, as [`step_bound`] does.
+pub fn finish_bound<V: Vector>(
+    mut b: StepBound,
+    config: &SimConfig<V>,
+    dt_prev: f64,
+    time: f64,
+    stop_at: Option<f64>,
+) -> StepBound {
     if let Some(max) = config.dt_max {
         b = b.with(max, StepLimit::Max);
     }
@@ -92,8 +114,20 @@ pub fn choose_time_step<V: Vector>(
     registry: Res<MaterialRegistry>,
     config: Res<SimConfig<V>>,
     mut clock: ResMut<SimClock>,
+    comm: Option<Res<crate::ground::comm::Comm>>,
 ) {
-    let bound = step_bound(&cache, registry.entries(), &config, clock.dt_prev, clock.time, clock.stop_at);
+    let bound = match (&comm, config.dt_fixed) {
+        (Some(comm), None) => {
+            // the smallest bound of every rank's own particles, the first by rank
+            let b = particles_bound(&cache, registry.entries(), &config);
+            let all = comm.gather_f64(&[b.dt, limit_code(b.limit)]);
+            let first = all.iter().fold(StepBound::NONE, |acc, r| {
+                acc.min(StepBound { dt: r[0], limit: LIMITS[r[1] as usize] })
+            });
+            finish_bound(first, &config, clock.dt_prev, clock.time, clock.stop_at)
+        }
+        _ => step_bound(&cache, registry.entries(), &config, clock.dt_prev, clock.time, clock.stop_at),
+    };
     clock.dt = bound.dt;
     clock.last_limit = Some(bound.limit);
     if bound.limit == StepLimit::EndTime {
@@ -105,6 +139,21 @@ pub fn choose_time_step<V: Vector>(
     if clock.dt_largest.is_none_or(|(d, _)| bound.dt > d) {
         clock.dt_largest = Some((bound.dt, bound.limit));
     }
+}
+
+/// Every [`StepLimit`], indexed by [`limit_code`] (for the ranks' reduction).
+const LIMITS: [StepLimit; 7] = [
+    StepLimit::Cfl,
+    StepLimit::Force,
+    StepLimit::Viscous,
+    StepLimit::Drag,
+    StepLimit::Max,
+    StepLimit::Fixed,
+    StepLimit::EndTime,
+];
+
+fn limit_code(l: StepLimit) -> f64 {
+    LIMITS.iter().position(|&x| x == l).unwrap_or(0) as f64
 }
 
 /// Least density of each material \[kg/m³\], indexed by `MaterialId.0`: the cavitation
@@ -184,7 +233,7 @@ pub fn watchdog<V: Vector>(
     config: Res<SimConfig<V>>,
     mut status: ResMut<RunStatus>,
     outlets: Option<Res<crate::services::watchdog::OutletHook<V>>>,
-    query: Query<(&ParticleId, &Position<V>, &Velocity<V>, &Density)>,
+    query: Query<(&ParticleId, &Position<V>, &Velocity<V>, &Density), Without<Ghost>>,
 ) {
     if *status != RunStatus::Running {
         return;

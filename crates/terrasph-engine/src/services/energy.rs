@@ -278,17 +278,21 @@ pub fn track_energy<V: Vector>(
     order: Option<Res<EnergySumOrder>>,
     cache: Res<crate::ground::cache::ParticleCache<V>>,
     mut budget: ResMut<EnergyBudget>,
-    query: Query<(
-        Entity,
-        &ParticleId,
-        &MaterialId,
-        &Mass,
-        &Velocity<V>,
-        &HalfVelocity<V>,
-        &Density,
-        &Pressure,
-        &Stress,
-    )>,
+    query: Query<
+        (
+            Entity,
+            &ParticleId,
+            &MaterialId,
+            &Mass,
+            &Velocity<V>,
+            &HalfVelocity<V>,
+            &Density,
+            &Pressure,
+            &Stress,
+        ),
+        Without<Ghost>,
+    >,
+    comm: Option<Res<crate::ground::comm::Comm>>,
 ) {
     let models = stored_models(&registry, stored.as_deref());
     let g = config.gravity;
@@ -328,34 +332,36 @@ pub fn track_energy<V: Vector>(
         extra.sort_unstable_by_key(|x| x.0);
         parts = terms.par_chunks(CHUNK).map(|c| c.iter().fold([0.0; 3], |acc, t| add(acc, *t))).collect();
         parts.extend(extra.into_iter().map(|x| x.1));
-        let [k, e, power] = parts.into_iter().fold([0.0; 3], add);
-        budget.kinetic = k;
-        budget.elastic = e;
-        budget.potential -= clock.dt * power;
-        return;
-    }
-    match query.contiguous_iter() {
-        Ok(tables) => {
-            for (_, _, mat, m, v, vh, rho, p, s) in tables {
-                let chunks: Vec<[f64; 3]> = (0..mat.len().div_ceil(CHUNK))
-                    .into_par_iter()
-                    .map(|c| {
-                        let r = c * CHUNK..((c + 1) * CHUNK).min(mat.len());
-                        r.fold([0.0; 3], |acc, i| {
-                            add(acc, one(&mat[i], &m[i], &v[i], &vh[i], &rho[i], &p[i], &s[i]))
+    } else {
+        match query.contiguous_iter() {
+            Ok(tables) => {
+                for (_, _, mat, m, v, vh, rho, p, s) in tables {
+                    let chunks: Vec<[f64; 3]> = (0..mat.len().div_ceil(CHUNK))
+                        .into_par_iter()
+                        .map(|c| {
+                            let r = c * CHUNK..((c + 1) * CHUNK).min(mat.len());
+                            r.fold([0.0; 3], |acc, i| {
+                                add(acc, one(&mat[i], &m[i], &v[i], &vh[i], &rho[i], &p[i], &s[i]))
+                            })
                         })
-                    })
-                    .collect();
-                parts.extend(chunks);
+                        .collect();
+                    parts.extend(chunks);
+                }
             }
-        }
-        Err(_) => {
-            for (_, _, mat, m, v, vh, rho, p, s) in query.iter() {
-                parts.push(one(mat, m, v, vh, rho, p, s));
+            Err(_) => {
+                for (_, _, mat, m, v, vh, rho, p, s) in query.iter() {
+                    parts.push(one(mat, m, v, vh, rho, p, s));
+                }
             }
         }
     }
-    let [k, e, power] = parts.into_iter().fold([0.0; 3], add);
+    let mut sums = parts.into_iter().fold([0.0; 3], add);
+    if let Some(comm) = comm {
+        // every rank's own particles, added in rank order (the same bits on every rank)
+        let all = comm.sum_f64(&sums);
+        sums = [all[0], all[1], all[2]];
+    }
+    let [k, e, power] = sums;
     budget.kinetic = k;
     budget.elastic = e;
     budget.potential -= clock.dt * power;

@@ -8,6 +8,8 @@ pub mod checkpoint_fields;
 pub mod crater;
 pub mod energy;
 pub mod energy_series;
+pub mod frame_gather;
+pub mod halo;
 pub mod output;
 pub mod output_hooks;
 pub mod per_material;

@@ -57,7 +57,7 @@ pub fn build_frame<V: Vector>(world: &mut World, index: usize) -> Frame {
         .map(|m| phase_names.iter().position(|p| *p == m.phase).unwrap_or(0) as u16)
         .collect();
     let mut q =
-        world.query::<(Entity, &ParticleId, &MaterialId, &Position<V>, &Velocity<V>, &Density, &Pressure)>();
+        world.query_filtered::<(Entity, &ParticleId, &MaterialId, &Position<V>, &Velocity<V>, &Density, &Pressure), Without<Ghost>>();
     let mut rows: Vec<_> = q.iter(world).collect();
     rows.sort_unstable_by_key(|r| r.1.0);
     let entities: Vec<Entity> = rows.iter().map(|r| r.0).collect();
@@ -90,27 +90,40 @@ pub fn build_frame<V: Vector>(world: &mut World, index: usize) -> Frame {
 
 /// Write frame number `frames_written` now, if a folder is attached.
 pub fn write_frame_now<V: Vector>(world: &mut World) -> Result<(), terrasph_io::OutputError> {
-    if world.resource::<OutputState>().dir.is_none() {
+    let comm = world.get_resource::<crate::ground::comm::Comm>().cloned();
+    if world.resource::<OutputState>().dir.is_none() && comm.is_none() {
         return Ok(());
     }
     let index = world.resource::<OutputState>().frames_written;
-    let frame = build_frame::<V>(world, index);
+    let mut frame = Some(build_frame::<V>(world, index));
+    if let Some(comm) = &comm {
+        // a decomposed run: rank 0 writes every rank's particles (every rank calls this)
+        frame = crate::services::frame_gather::gather_frame(comm, frame.take().expect("built"));
+    }
     let mut state = world.resource_mut::<OutputState>();
+    state.frames_written += 1;
+    let Some(frame) = frame else { return Ok(()) };
     if let Some(dir) = state.dir.as_mut() {
         dir.write_frame(&frame)?;
     }
-    state.frames_written += 1;
     crate::services::output_hooks::run_sinks(world, &frame)
+}
+
+/// Whether frames are written here or, in a decomposed run, gathered from here (every rank
+/// takes part in each frame; rank 0 writes it).
+pub fn frames_due_here(world: &World) -> bool {
+    world.resource::<OutputState>().dir.is_some() || world.contains_resource::<crate::ground::comm::Comm>()
 }
 
 /// System (exclusive): write a frame when the clock has passed the next frame time.
 /// Reads every particle component; writes files, [`OutputState`], and on error [`RunStatus`].
 pub fn write_frames<V: Vector>(world: &mut World) {
     let t = world.resource::<SimClock>().time;
+    let here = frames_due_here(world);
     let due = {
         let s = world.resource::<OutputState>();
         match s.plan {
-            Some(plan) if s.dir.is_some() => t >= s.next_frame - 1e-9 * plan.every,
+            Some(plan) if here => t >= s.next_frame - 1e-9 * plan.every,
             _ => false,
         }
     };

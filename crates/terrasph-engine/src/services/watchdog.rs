@@ -112,6 +112,7 @@ pub type Checked<'w, 's, V> = Query<
         &'static HalfVelocity<V>,
         &'static Density,
     ),
+    Without<Ghost>,
 >;
 
 /// `f` over every particle, table by table in parallel (rayon over the table's slices), the

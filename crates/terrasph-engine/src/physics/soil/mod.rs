@@ -116,6 +116,17 @@ impl<V: Vector> SphPlugin<V> for SoilPlugin {
                 .add_systems(switch::soil_switch::<V>.after(rates::soil_rates::<V>).in_set(StressSet::Rates));
         }
         add_soil_frame_fields::<V>(world);
+        // the plastic strain goes with a particle to the ranks that hold it (services::halo)
+        crate::services::halo::add_halo_field(
+            world,
+            crate::services::checkpoint_fields::CheckpointField {
+                name: "soil.plastic_strain",
+                read: |w, e| w.get::<PlasticStrain>(e).map(|p| p.0),
+                write: |w, e, v| {
+                    w.entity_mut(e).insert(PlasticStrain(v));
+                },
+            },
+        );
         schedule.add_systems(
             update::soil_update::<V>
                 .run_if(crate::physics::integrator::last_stage)

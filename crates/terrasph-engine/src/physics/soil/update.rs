@@ -16,13 +16,15 @@ use terrasph_core::{SymTensor, Vector};
 /// compaction limit of a soil that has one (p ≥ K(ρ/ρ_c − 1) beyond ρ_c = (1 + ε_c) ρ₀,
 /// `terrasph_core::constitutive::compaction`). Reads [`SoilRates`], the clock, the cache's
 /// index and densities; writes Stress (deviator), Pressure (p = −tr σ/3), [`PlasticStrain`]
-/// and, in a scene with a compaction limit, [`CompactionStats`].
+/// and, in a scene with a compaction limit, [`CompactionStats`] (over every rank's own
+/// particles in a decomposed run).
 pub fn soil_update<V: Vector>(
     clock: Res<SimClock>,
     soil: Res<SoilMaterials>,
     rates: Res<SoilRates>,
     cache: Res<ParticleCache<V>>,
     stats: Option<ResMut<CompactionStats>>,
+    comm: Option<Res<crate::ground::comm::Comm>>,
     mut query: Query<(Entity, &MaterialId, &mut Stress, &mut Pressure, &mut PlasticStrain)>,
 ) {
     let dt = clock.dt;
@@ -41,8 +43,11 @@ pub fn soil_update<V: Vector>(
             let floor = compaction_pressure(cache.rho[i], params.rho0, params.model.elastic.bulk, limit);
             if floor > p.0 {
                 p.0 = floor;
-                acted.fetch_add(1, Ordering::Relaxed);
-                densest.fetch_max((cache.rho[i] / params.rho0).to_bits(), Ordering::Relaxed);
+                // a ghost is counted by the rank that owns it
+                if !cache.is_ghost(i) {
+                    acted.fetch_add(1, Ordering::Relaxed);
+                    densest.fetch_max((cache.rho[i] / params.rho0).to_bits(), Ordering::Relaxed);
+                }
             }
         }
         s.0 = new.deviator();
@@ -67,7 +72,14 @@ pub fn soil_update<V: Vector>(
         }
     }
     if let Some(mut stats) = stats {
-        stats.record(acted.into_inner(), f64::from_bits(densest.into_inner()));
+        let (mut acted, mut densest) = (acted.into_inner(), f64::from_bits(densest.into_inner()));
+        if let Some(comm) = comm {
+            // over several ranks: the step's record of all of them
+            let all = comm.gather_f64(&[acted as f64, densest]);
+            acted = all.iter().map(|r| r[0] as u64).sum();
+            densest = all.iter().fold(0.0, |d, r| d.max(r[1]));
+        }
+        stats.record(acted, densest);
     }
 }
 

@@ -121,7 +121,7 @@ pub fn wall_checks<V: Vector>(
         let mut through: Vec<(u64, f64)> = (0..cache.len())
             .into_par_iter()
             .with_min_len(1024)
-            .filter(|&i| !mats[cache.mat[i] as usize].boundary)
+            .filter(|&i| !mats[cache.mat[i] as usize].boundary && !cache.is_ghost(i))
             .filter_map(|i| {
                 // the wall particles within dx of the nearest one: behind the wall surface only
                 // when behind every one's (at a convex edge the nearest particle may carry the

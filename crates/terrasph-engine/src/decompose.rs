@@ -1,0 +1,169 @@
+//! [`Simulation::decompose`]: turn a built simulation into one rank of a decomposed run
+//! (`services::halo`), and [`Simulation::gather_particles`], the particles of every rank.
+
+use crate::ground::cache::ParticleCache;
+use crate::ground::comm::Comm;
+use crate::ground::components::*;
+use crate::ground::config::SimConfig;
+use crate::ground::sets::{IntegrateSet, SphSet};
+use crate::services::halo::{self, HALO_STAGES, Halo, Slabs};
+use crate::simulation::{ParticleState, Simulation};
+use bevy_ecs::prelude::*;
+use terrasph_core::Vector;
+
+/// The plugins a decomposed run supports so far.
+pub const DECOMPOSED_PLUGINS: [&str; 4] = ["core", "water", "walls", "soil"];
+
+/// Why a simulation cannot be decomposed.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum DecomposeError {
+    /// A plugin whose state is not yet exchanged between ranks.
+    #[error(
+        "the scene needs the `{0}` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil)"
+    )]
+    Plugin(&'static str),
+    /// Something of the scene not yet exchanged between ranks.
+    #[error("the scene has {0}, which a run over several ranks does not support yet")]
+    Unsupported(&'static str),
+    /// Already decomposed, or stepped, or given an output folder.
+    #[error("decompose a simulation right after it is built, before it steps or writes ({0})")]
+    TooLate(&'static str),
+}
+
+impl<V: Vector> Simulation<V> {
+    /// Make this simulation rank `comm.rank()` of `comm.size()`: every rank builds the same
+    /// scene, then calls this with its communicator. The domain is cut into slabs across the
+    /// longest side of the particles' bounding box, with about as many particles each; this rank keeps the particles of its
+    /// slab, and from the first step holds ghosts of the others' within
+    /// [`HALO_STAGES`] list supports of it. Each owned particle's state then evolves bit for
+    /// bit as in one process; the energy budget's sums may differ in round-off. Call before
+    /// the first step and before attaching output (rank 0 `attach_output`, the others
+    /// [`Simulation::attach_output_plan`]: rank 0 writes every rank's particles); the error
+    /// says what is not supported yet.
+    pub fn decompose(&mut self, comm: Comm) -> Result<(), DecomposeError> {
+        for p in &self.plugins {
+            if !DECOMPOSED_PLUGINS.contains(p) {
+                return Err(DecomposeError::Plugin(p));
+            }
+        }
+        if self.world.contains_resource::<Comm>() {
+            return Err(DecomposeError::TooLate("it is decomposed already"));
+        }
+        if self.clock().step > 0 {
+            return Err(DecomposeError::TooLate("it has stepped"));
+        }
+        if self.world.resource::<crate::services::output::OutputState>().dir.is_some() {
+            return Err(DecomposeError::TooLate("it has an output folder"));
+        }
+        if self.world.query::<&crate::physics::walls::MovingWall<V>>().iter(&self.world).next().is_some() {
+            return Err(DecomposeError::Unsupported("moving walls"));
+        }
+        if !self.world.resource::<crate::services::probes::ProbeSet<V>>().probes.is_empty() {
+            return Err(DecomposeError::Unsupported("probes"));
+        }
+        if self
+            .world
+            .get_resource::<crate::services::checkpoint_fields::CheckpointFields>()
+            .is_some_and(|f| !f.0.is_empty())
+        {
+            return Err(DecomposeError::Unsupported("per-particle plugin values"));
+        }
+        let grid = self.world.resource::<ParticleCache<V>>().grid.clone();
+        let mut q = self.world.query::<(Entity, &Position<V>)>();
+        let wrapped: Vec<(Entity, V)> = q.iter(&self.world).map(|(e, x)| (e, grid.wrap(x.0))).collect();
+        // across the longest side of the particles' box (walls included): the thinnest slabs
+        // for a halo to cover
+        let (lo, hi) = wrapped
+            .iter()
+            .fold((V::splat(f64::INFINITY), V::splat(f64::NEG_INFINITY)), |(lo, hi), (_, x)| {
+                (lo.min_elem(*x), hi.max_elem(*x))
+            });
+        let extent = |a: usize| hi.get(a) - lo.get(a);
+        let axis = (0..V::DIM).fold(0, |best, a| if extent(a) > extent(best) { a } else { best });
+        let config = self.world.resource::<SimConfig<V>>();
+        let periodic = config.periodic[axis].map(|p| (p.min, p.max));
+        let width = HALO_STAGES * (1.0 + config.neighbour_skin) * 2.0 * config.h;
+        let at: Vec<(Entity, f64)> = wrapped.iter().map(|(e, x)| (*e, x.get(axis))).collect();
+        let slabs = Slabs::by_count(axis, at.iter().map(|p| p.1).collect(), comm.size(), periodic);
+        for &(e, x) in &at {
+            if slabs.owner(x) != comm.rank() {
+                self.world.despawn(e);
+            }
+        }
+        self.world.insert_resource(Halo::<V>::new(slabs, width));
+        self.world.insert_resource(comm);
+        self.schedule.add_systems(
+            (
+                halo::exchange_halo::<V>.before(crate::ground::cache::build_cache::<V>),
+                halo::mark_ghost_rows::<V>.after(crate::ground::cache::build_cache::<V>),
+            )
+                .in_set(SphSet::Neighbours),
+        );
+        // after the checks, and after the output (a frame rank 0 failed to write stops all)
+        self.schedule.add_systems((
+            halo::agree_status.in_set(IntegrateSet::Clock).after(crate::services::watchdog::energy_watchdog),
+            halo::agree_status
+                .in_set(SphSet::Output)
+                .after(crate::services::energy_series::write_energy::<V>),
+        ));
+        Ok(())
+    }
+
+    /// Whether `flag` holds on any rank (collective in a decomposed run; `flag` itself in one
+    /// process): for decisions every rank must take together, such as stopping on Ctrl-C.
+    pub fn any_rank(&self, flag: bool) -> bool {
+        match self.world.get_resource::<Comm>() {
+            Some(c) => c.any(flag),
+            None => flag,
+        }
+    }
+
+    /// Whether this simulation is one rank of a decomposed run, and which of how many.
+    pub fn rank(&self) -> Option<(usize, usize)> {
+        self.world.get_resource::<Comm>().map(|c| (c.rank(), c.size()))
+    }
+
+    /// Every rank's particles (no ghosts), sorted by id, on every rank: a collective call in a
+    /// decomposed run, [`Simulation::particles`] in one process.
+    pub fn gather_particles(&mut self) -> Vec<ParticleState<V>> {
+        let mine = self.particles();
+        let Some(comm) = self.world.get_resource::<Comm>().cloned() else { return mine };
+        let d = V::DIM;
+        let mut words: Vec<f64> = Vec::with_capacity(mine.len() * (4 + 3 * d));
+        for p in &mine {
+            words.push(f64::from_bits(p.id));
+            words.push(p.material.0 as f64);
+            for v in [p.x, p.v, p.x0] {
+                words.extend((0..d).map(|a| v.get(a)));
+            }
+            words.push(p.rho);
+            words.push(p.p);
+        }
+        let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+        let mut all: Vec<ParticleState<V>> = Vec::new();
+        for b in comm.0.all_gather(&bytes) {
+            let w: Vec<f64> =
+                b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+            for r in w.chunks_exact(4 + 3 * d) {
+                let vec_at = |k: usize| {
+                    let mut v = V::ZERO;
+                    for a in 0..d {
+                        v.set(a, r[k + a]);
+                    }
+                    v
+                };
+                all.push(ParticleState {
+                    id: r[0].to_bits(),
+                    material: MaterialId(r[1] as u16),
+                    x: vec_at(2),
+                    v: vec_at(2 + d),
+                    x0: vec_at(2 + 2 * d),
+                    rho: r[2 + 3 * d],
+                    p: r[3 + 3 * d],
+                });
+            }
+        }
+        all.sort_by_key(|p| p.id);
+        all
+    }
+}

@@ -1,0 +1,492 @@
+//! Domain decomposition: each rank owns the particles of one slab of the domain and keeps
+//! copies ([`Ghost`]s) of the other ranks' particles within a halo of its slab, refreshed
+//! from their owners before every evaluation (the MPI issue; ARCHITECTURE.md, "Decomposed
+//! runs").
+//!
+//! **Same answers as one process.** The cache sorts by (cell, particle id) on a grid with the
+//! same origin on every rank, and each owned particle's neighbour list holds the same
+//! particles in the same order as in one process, so its sums are the same bit for bit. A
+//! ghost's own sums are complete only if its neighbours are all present: with a halo
+//! [`HALO_STAGES`] list supports deep, the values of every ghost an owned particle reads are
+//! exact through that many chained neighbour passes per evaluation (the walls' extrapolation,
+//! the Newtonian strain rate, the density summation, the pair pass), and one exchange of the
+//! whole particle state per evaluation suffices. The ghosts and the particles that cross a
+//! slab boundary are exchanged only when the neighbour lists are rebuilt, which all ranks
+//! decide together by the Verlet skin's own test on their owned particles
+//! ([`crate::skin`]); in between, the ghosts keep their table slots, so every rank's skin
+//! keeps its order exactly when one process would.
+//!
+//! The time step (a minimum), the watchdog (a failure anywhere stops every rank) and the
+//! energy budget (sums, added in rank order) are reduced over the ranks
+//! (`integrate::choose_time_step`, [`agree_status`], `energy::track_energy`): only the last
+//! may differ from one process, in round-off.
+
+use crate::ground::cache::ParticleCache;
+use crate::ground::comm::Comm;
+use crate::ground::components::*;
+use crate::ground::config::{FailureKind, RunFailure, RunStatus};
+use bevy_ecs::prelude::*;
+use terrasph_core::{SymTensor, Vector};
+
+/// The per-particle values plugins keep in their own components (the soil's plastic strain),
+/// carried in each record beside the engine's components: registered once per plugin in its
+/// `build` ([`add_halo_field`]), read from the owner and written into the ghost or migrant
+/// (NaN, skipped, where a particle has none). The same shape as a checkpoint field.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct HaloFields(pub Vec<crate::services::checkpoint_fields::CheckpointField>);
+
+/// Register `field` to be carried to ghosts and migrants (a second registration under the
+/// same name replaces the first).
+pub fn add_halo_field(world: &mut World, field: crate::services::checkpoint_fields::CheckpointField) {
+    let mut fields = world.get_resource_or_insert_with(HaloFields::default);
+    match fields.0.iter_mut().find(|f| f.name == field.name) {
+        Some(f) => *f = field,
+        None => fields.0.push(field),
+    }
+}
+
+/// Depth of the halo in list supports (1 + s)·2h: the chained neighbour passes of one
+/// evaluation whose results a later pass reads at a neighbour (module doc).
+pub const HALO_STAGES: f64 = 4.0;
+
+/// Slabs along one axis: rank r owns the positions with `cuts[r − 1] ≤ x < cuts[r]` (the
+/// first and last slabs open-ended, or up to the domain's ends on a periodic axis).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Slabs {
+    /// The axis cut across.
+    pub axis: usize,
+    /// The ranks − 1 cuts, increasing \[m\].
+    pub cuts: Vec<f64>,
+    /// The domain's (min, max) along the axis when it is periodic.
+    pub periodic: Option<(f64, f64)>,
+}
+
+impl Slabs {
+    /// Cuts at the `ranks`-quantiles of `coords` (each slab about as many particles).
+    pub fn by_count(axis: usize, mut coords: Vec<f64>, ranks: usize, periodic: Option<(f64, f64)>) -> Slabs {
+        coords.sort_unstable_by(f64::total_cmp);
+        let n = coords.len();
+        let cuts = (1..ranks).map(|r| coords.get(r * n / ranks).copied().unwrap_or(f64::INFINITY)).collect();
+        Slabs { axis, cuts, periodic }
+    }
+    /// Number of ranks.
+    pub fn ranks(&self) -> usize {
+        self.cuts.len() + 1
+    }
+    /// The rank owning coordinate `x` (wrapped on a periodic axis).
+    pub fn owner(&self, x: f64) -> usize {
+        self.cuts.partition_point(|&c| c <= x)
+    }
+    /// Slab `r`'s (lower, upper) bounds.
+    pub fn bounds(&self, r: usize) -> (f64, f64) {
+        let (lo, hi) = self.periodic.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+        let a = if r == 0 { lo } else { self.cuts[r - 1] };
+        let b = if r + 1 == self.ranks() { hi } else { self.cuts[r] };
+        (a, b)
+    }
+    /// Whether coordinate `x` is within `w` of slab `r` (through the periodic images).
+    pub fn within(&self, r: usize, x: f64, w: f64) -> bool {
+        let (a, b) = self.bounds(r);
+        let near = |x: f64| x >= a - w && x <= b + w;
+        match self.periodic {
+            Some((lo, hi)) => near(x) || near(x - (hi - lo)) || near(x + (hi - lo)),
+            None => near(x),
+        }
+    }
+}
+
+/// The decomposition of this rank (inserted by `Simulation::decompose`).
+#[derive(Resource, Debug)]
+pub struct Halo<V: Vector> {
+    /// The sub-domains.
+    pub slabs: Slabs,
+    /// Halo depth \[m\]: [`HALO_STAGES`] list supports.
+    pub width: f64,
+    /// The owned particles sent to each rank as ghosts at the last rebuild, in the order sent.
+    sent: Vec<Vec<Entity>>,
+    /// The ghosts received from each rank at the last rebuild, in the order received.
+    ghosts: Vec<Vec<Entity>>,
+    /// The owned particles and their wrapped positions at the last rebuild.
+    reference: Vec<(Entity, V)>,
+    /// Rebuilds so far.
+    pub rebuilds: u64,
+    /// Particle records sent so far (ghost refreshes, new ghosts and migrants).
+    pub records_sent: u64,
+    /// Particles this rank handed to another so far (they left its slab).
+    pub migrated: u64,
+}
+
+impl<V: Vector> Halo<V> {
+    /// A decomposition into `slabs` with a halo `width` deep, before its first rebuild.
+    pub fn new(slabs: Slabs, width: f64) -> Self {
+        let n = slabs.ranks();
+        Halo {
+            slabs,
+            width,
+            sent: vec![Vec::new(); n],
+            ghosts: vec![Vec::new(); n],
+            reference: Vec::new(),
+            rebuilds: 0,
+            records_sent: 0,
+            migrated: 0,
+        }
+    }
+    /// Ghosts held now.
+    pub fn ghost_count(&self) -> usize {
+        self.ghosts.iter().map(Vec::len).sum()
+    }
+}
+
+/// Words (f64) of one particle's record with `extra` plugin values.
+fn record_words<V: Vector>(extra: usize) -> usize {
+    2 + 5 * V::DIM + 5 + 6 + extra
+}
+
+/// The registered plugin values, in registration order.
+fn halo_fields(world: &World) -> Vec<crate::services::checkpoint_fields::CheckpointField> {
+    world.get_resource::<HaloFields>().map(|f| f.0.clone()).unwrap_or_default()
+}
+
+/// The components a record carries.
+type StateQuery<V> = (
+    &'static ParticleId,
+    &'static MaterialId,
+    &'static Position<V>,
+    &'static InitialPosition<V>,
+    &'static Velocity<V>,
+    &'static HalfVelocity<V>,
+    &'static Acceleration<V>,
+    &'static Mass,
+    &'static Density,
+    &'static HalfDensity,
+    &'static DensityRate,
+    &'static Pressure,
+    &'static Stress,
+);
+
+fn push_vec<V: Vector>(out: &mut Vec<u8>, v: V) {
+    for a in 0..V::DIM {
+        out.extend_from_slice(&v.get(a).to_le_bytes());
+    }
+}
+
+/// Appends the whole state of each of `entities` to `out` ([`record_words`] words each).
+fn encode<V: Vector>(world: &mut World, entities: &[Entity], out: &mut Vec<u8>) {
+    let fields = halo_fields(world);
+    let mut q = world.query::<StateQuery<V>>();
+    out.reserve(entities.len() * record_words::<V>(fields.len()) * 8);
+    for &e in entities {
+        let (id, m, x, x0, v, vh, a, mass, rho, rhoh, drho, p, s) =
+            q.get(world, e).expect("a particle the halo holds has every state component");
+        out.extend_from_slice(&id.0.to_le_bytes());
+        out.extend_from_slice(&(m.0 as u64).to_le_bytes());
+        for w in [x.0, x0.0, v.0, vh.0, a.0] {
+            push_vec(out, w);
+        }
+        for w in [mass.0, rho.0, rhoh.0, drho.0, p.0, s.0.xx, s.0.yy, s.0.zz, s.0.xy, s.0.yz, s.0.xz] {
+            out.extend_from_slice(&w.to_le_bytes());
+        }
+        for f in &fields {
+            out.extend_from_slice(&(f.read)(world, e).unwrap_or(f64::NAN).to_le_bytes());
+        }
+    }
+}
+
+/// One decoded record.
+struct Record<V: Vector> {
+    id: u64,
+    material: u16,
+    vectors: [V; 5],
+    scalars: [f64; 5],
+    stress: SymTensor,
+    /// The plugins' values ([`HaloFields`]), NaN where the particle has none.
+    extra: Vec<f64>,
+}
+
+fn decode<V: Vector>(bytes: &[u8], extra: usize) -> Vec<Record<V>> {
+    let words: Vec<u64> =
+        bytes.chunks_exact(8).map(|c| u64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+    words
+        .chunks_exact(record_words::<V>(extra))
+        .map(|w| {
+            let f = |k: usize| f64::from_bits(w[k]);
+            let vec_at = |k: usize| {
+                let mut v = V::ZERO;
+                for a in 0..V::DIM {
+                    v.set(a, f(k + a));
+                }
+                v
+            };
+            let d = V::DIM;
+            let s0 = 2 + 5 * d;
+            Record {
+                id: w[0],
+                material: w[1] as u16,
+                vectors: [vec_at(2), vec_at(2 + d), vec_at(2 + 2 * d), vec_at(2 + 3 * d), vec_at(2 + 4 * d)],
+                scalars: [f(s0), f(s0 + 1), f(s0 + 2), f(s0 + 3), f(s0 + 4)],
+                stress: SymTensor {
+                    xx: f(s0 + 5),
+                    yy: f(s0 + 6),
+                    zz: f(s0 + 7),
+                    xy: f(s0 + 8),
+                    yz: f(s0 + 9),
+                    xz: f(s0 + 10),
+                },
+                extra: (0..extra).map(|k| f(s0 + 11 + k)).collect(),
+            }
+        })
+        .collect()
+}
+
+/// Writes record `r` into the components of `e`.
+fn apply<V: Vector>(world: &mut World, e: Entity, r: &Record<V>) {
+    let mut ent = world.entity_mut(e);
+    ent.insert((
+        ParticleId(r.id),
+        MaterialId(r.material),
+        Position(r.vectors[0]),
+        InitialPosition(r.vectors[1]),
+        Velocity(r.vectors[2]),
+        HalfVelocity(r.vectors[3]),
+        Acceleration(r.vectors[4]),
+        Mass(r.scalars[0]),
+        Density(r.scalars[1]),
+        HalfDensity(r.scalars[2]),
+        DensityRate(r.scalars[3]),
+        Pressure(r.scalars[4]),
+        Stress(r.stress),
+    ));
+    if !r.extra.is_empty() {
+        for (f, &v) in halo_fields(world).iter().zip(&r.extra) {
+            if !v.is_nan() {
+                (f.write)(world, e, v);
+            }
+        }
+    }
+}
+
+/// Spawns one particle per record (a ghost when `ghost`), in record order.
+fn spawn<V: Vector>(world: &mut World, records: &[Record<V>], ghost: bool) -> Vec<Entity> {
+    records
+        .iter()
+        .map(|r| {
+            let b = ParticleBundle::new(
+                r.id,
+                MaterialId(r.material),
+                r.vectors[0],
+                r.vectors[2],
+                r.scalars[0],
+                r.scalars[1],
+            );
+            let e = if ghost { world.spawn((b, Ghost)).id() } else { world.spawn(b).id() };
+            apply(world, e, r);
+            e
+        })
+        .collect()
+}
+
+/// The owned particles (not ghosts) with their wrapped positions, in storage order.
+fn owned<V: Vector>(world: &mut World) -> Vec<(Entity, V)> {
+    let grid = world.resource::<ParticleCache<V>>().grid.clone();
+    let mut q = world.query_filtered::<(Entity, &Position<V>), Without<Ghost>>();
+    q.iter(world).map(|(e, x)| (e, grid.wrap(x.0))).collect()
+}
+
+/// Whether this rank's owned particles need the neighbour lists rebuilt: the Verlet skin's
+/// test ([`crate::skin::VerletSkin::can_reuse`]) on the positions at the last rebuild.
+fn needs_rebuild<V: Vector>(world: &mut World) -> bool {
+    let now = owned::<V>(world);
+    let halo = world.resource::<Halo<V>>();
+    let cache = world.resource::<ParticleCache<V>>();
+    let skin = &cache.skin;
+    if skin.max_move <= 0.0 || skin.pending.is_some() || halo.reference.len() != now.len() {
+        return true;
+    }
+    let r2 = skin.max_move * skin.max_move;
+    // storage order of the owned particles is unchanged between rebuilds (nothing owned is
+    // spawned or despawned), so the reference lines up with `now`
+    halo.reference
+        .iter()
+        .zip(&now)
+        .any(|((e0, x0), (e, x))| e0 != e || cache.grid.min_image(*x - *x0).length_squared() > r2)
+}
+
+/// System (exclusive, `Neighbours`, before `build_cache`): the halo exchange of a decomposed
+/// run. Decides with every rank whether the lists are rebuilt (the skin's test on the owned particles); at a
+/// rebuild migrates the particles that left this rank's slab, replaces the ghosts by the
+/// particles now within [`Halo::width`] of it and makes `build_cache` sort; otherwise
+/// overwrites each ghost with its owner's state. Reads and writes every particle component,
+/// the [`Halo`] and the cache's skin.
+pub fn exchange_halo<V: Vector>(world: &mut World) {
+    let comm = world.resource::<Comm>().clone();
+    let rebuild = comm.any(needs_rebuild::<V>(world));
+    if rebuild {
+        rebuild_halo::<V>(world, &comm);
+    } else {
+        refresh_ghosts::<V>(world, &comm);
+    }
+}
+
+fn rebuild_halo<V: Vector>(world: &mut World, comm: &Comm) {
+    let (me, n) = (comm.rank(), comm.size());
+    let (slabs, width) = {
+        let h = world.resource::<Halo<V>>();
+        (h.slabs.clone(), h.width)
+    };
+    let axis = slabs.axis;
+    let extra = halo_fields(world).len();
+    // 1. migrants: owned particles now in another rank's slab
+    let mut leaving: Vec<Vec<Entity>> = vec![Vec::new(); n];
+    for (e, x) in owned::<V>(world) {
+        let r = slabs.owner(x.get(axis));
+        if r != me {
+            leaving[r].push(e);
+        }
+    }
+    let mut sends = vec![Vec::new(); n];
+    let mut records = 0;
+    for (r, es) in leaving.iter().enumerate() {
+        encode::<V>(world, es, &mut sends[r]);
+        records += es.len() as u64;
+    }
+    let migrated = records;
+    for e in leaving.into_iter().flatten() {
+        world.despawn(e);
+    }
+    let arrived = comm.0.exchange(sends);
+    for bytes in &arrived {
+        spawn(world, &decode::<V>(bytes, extra), false);
+    }
+    // 2. the ghosts: every owned particle within the halo of another rank's slab
+    let old: Vec<Entity> = world.resource::<Halo<V>>().ghosts.iter().flatten().copied().collect();
+    for e in old {
+        world.despawn(e);
+    }
+    let now = owned::<V>(world);
+    let mut sent: Vec<Vec<Entity>> = vec![Vec::new(); n];
+    for &(e, x) in &now {
+        for (r, s) in sent.iter_mut().enumerate() {
+            if r != me && slabs.within(r, x.get(axis), width) {
+                s.push(e);
+            }
+        }
+    }
+    let mut sends = vec![Vec::new(); n];
+    for (r, es) in sent.iter().enumerate() {
+        encode::<V>(world, es, &mut sends[r]);
+        records += es.len() as u64;
+    }
+    let received = comm.0.exchange(sends);
+    let ghosts: Vec<Vec<Entity>> =
+        received.iter().map(|b| spawn(world, &decode::<V>(b, extra), true)).collect();
+    // 3. the reference of the next decision, and a sort at this evaluation's build
+    let reference = owned::<V>(world);
+    world.resource_mut::<ParticleCache<V>>().skin.ids.clear();
+    let mut h = world.resource_mut::<Halo<V>>();
+    h.sent = sent;
+    h.ghosts = ghosts;
+    h.reference = reference;
+    h.rebuilds += 1;
+    h.records_sent += records;
+    h.migrated += migrated;
+}
+
+fn refresh_ghosts<V: Vector>(world: &mut World, comm: &Comm) {
+    let extra = halo_fields(world).len();
+    let sent = std::mem::take(&mut world.resource_mut::<Halo<V>>().sent);
+    let mut sends = vec![Vec::new(); comm.size()];
+    for (r, es) in sent.iter().enumerate() {
+        encode::<V>(world, es, &mut sends[r]);
+    }
+    let records: u64 = sent.iter().map(|s| s.len() as u64).sum();
+    let received = comm.0.exchange(sends);
+    let ghosts = std::mem::take(&mut world.resource_mut::<Halo<V>>().ghosts);
+    for (from, bytes) in received.iter().enumerate() {
+        let recs = decode::<V>(bytes, extra);
+        debug_assert_eq!(recs.len(), ghosts[from].len(), "a refresh holds one record per ghost");
+        for (&e, r) in ghosts[from].iter().zip(&recs) {
+            apply(world, e, r);
+        }
+    }
+    let mut h = world.resource_mut::<Halo<V>>();
+    h.sent = sent;
+    h.ghosts = ghosts;
+    h.records_sent += records;
+}
+
+/// System (`Neighbours`, after `build_cache`): marks the cache's ghost rows
+/// ([`ParticleCache::ghost`]), which the time step and the wall checks skip. Reads the
+/// [`Ghost`] markers; writes the cache's `ghost` column.
+pub fn mark_ghost_rows<V: Vector>(mut cache: ResMut<ParticleCache<V>>, ghosts: Query<Entity, With<Ghost>>) {
+    let n = cache.len();
+    cache.ghost.clear();
+    cache.ghost.resize(n, false);
+    for e in &ghosts {
+        let i = cache.index_of(e);
+        cache.ghost[i] = true;
+    }
+}
+
+/// System (`Integrate/Clock`, after every check): the ranks agree on the run's status: a
+/// failure on any rank (the first by rank) stops every rank with its message. Reads and
+/// writes [`RunStatus`].
+pub fn agree_status(comm: Res<Comm>, mut status: ResMut<RunStatus>) {
+    let mine = match &*status {
+        RunStatus::Failed(f) => {
+            let mut b = vec![failure_code(f.kind)];
+            b.extend_from_slice(f.message.as_bytes());
+            b
+        }
+        _ => Vec::new(),
+    };
+    let all = comm.0.all_gather(&mine);
+    if let Some((rank, b)) = all.iter().enumerate().find(|(_, b)| !b.is_empty()) {
+        if matches!(*status, RunStatus::Failed(_)) && rank == comm.rank() {
+            return;
+        }
+        let message = format!("rank {rank}: {}", String::from_utf8_lossy(&b[1..]));
+        *status = RunStatus::Failed(RunFailure::new(failure_kind(b[0]), message));
+    }
+}
+
+const KINDS: [FailureKind; 8] = [
+    FailureKind::TimeStep,
+    FailureKind::TimeStepFloor,
+    FailureKind::Particle,
+    FailureKind::Density,
+    FailureKind::Energy,
+    FailureKind::Wall,
+    FailureKind::Output,
+    FailureKind::Plugin,
+];
+
+fn failure_code(k: FailureKind) -> u8 {
+    KINDS.iter().position(|&x| x == k).unwrap_or(KINDS.len() - 1) as u8
+}
+
+fn failure_kind(code: u8) -> FailureKind {
+    KINDS.get(code as usize).copied().unwrap_or(FailureKind::Plugin)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slabs_split_by_count_own_each_coordinate_once_and_reach_through_periodic_ends() {
+        let coords: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
+        let s = Slabs::by_count(0, coords.clone(), 4, None);
+        assert_eq!(s.cuts, vec![0.25, 0.5, 0.75]);
+        let mut count = [0; 4];
+        for &x in &coords {
+            count[s.owner(x)] += 1;
+        }
+        assert_eq!(count, [25; 4]);
+        assert_eq!(s.owner(0.25), 1, "a cut belongs to the upper slab");
+        assert!(s.within(1, 0.2, 0.05) && !s.within(1, 0.19, 0.05));
+        assert!(!s.within(3, 0.0, 0.1), "no reach around a closed axis");
+        let p = Slabs::by_count(0, coords, 2, Some((0.0, 1.0)));
+        assert!(p.within(1, 0.02, 0.05), "slab [0.5, 1) reaches 0.02 across the periodic end");
+        assert!(!p.within(1, 0.06, 0.05));
+    }
+}
