@@ -97,8 +97,16 @@ pub fn drive<V: Vector>(
             return Err(e.into());
         }
         on_step(sim.clock());
-        if INTERRUPTED.load(Ordering::SeqCst) {
+        // over several ranks every rank stops at the same step (a Ctrl-C reaches each at
+        // its own moment)
+        if sim.any_rank(INTERRUPTED.load(Ordering::SeqCst)) {
             let (step, time) = (sim.clock().step, sim.clock().time);
+            if let Some((_, ranks)) = sim.rank() {
+                sim.flush()?;
+                return Ok(Outcome::Interrupted(format!(
+                    "interrupted at step {step}, t = {time:.6} s (no checkpoint: not yet supported over {ranks} ranks)"
+                )));
+            }
             let out = sim
                 .world
                 .resource::<terrasph_engine::output::OutputState>()

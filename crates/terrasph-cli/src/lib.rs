@@ -16,6 +16,7 @@ pub mod drive;
 pub mod error;
 pub mod logging;
 pub mod progress;
+pub mod ranks;
 pub mod render_cmd;
 pub mod resume_cmd;
 pub mod run_cmd;

@@ -17,6 +17,11 @@ use crate::run_cmd::{configure_threads, drive_and_report, log_setup, output_form
 /// Runs `terrasph run --resume DIR`. A missing, truncated or corrupt checkpoint, or one
 /// of another scene, is an input error (exit code 2) that names the file and the reason.
 pub fn resume(args: &RunArgs, dir: &Path, verbosity: Verbosity) -> Result<(), CliError> {
+    if let Some(n) = crate::ranks::launched_size().filter(|&n| n > 1) {
+        return Err(CliError::bad_input(anyhow::anyhow!(
+            "--resume: checkpoints are not supported yet in a run over {n} ranks"
+        )));
+    }
     let scenario_path = dir.join("scenario.ron");
     let text = std::fs::read(&scenario_path)
         .with_context(|| format!("cannot resume: {} is not the output folder of a run", dir.display()))

@@ -37,12 +37,32 @@ fn run_in<V: CliDimension>(
     verbosity: Verbosity,
 ) -> Result<(), CliError> {
     let scenario = scenario.clone();
+    let ranks = crate::ranks::from_launcher()?;
     let threads = configure_threads(args.threads);
     let mut sim = build_simulation::<V>(path, &scenario)?;
     let dir = args.out.clone().unwrap_or_else(|| default_out_dir(&scenario.name));
-    let (output, scene_tag) = prepare_output(&dir, &scenario)?;
-    log_setup(path, &scenario, &sim, threads, &dir);
     let plan = output_plan(&scenario);
+    if let Some(ranks) = &ranks {
+        if args.checkpoint_every.is_some() {
+            return Err(CliError::bad_input(anyhow::anyhow!(
+                "--checkpoint-every: checkpoints are not supported yet in a run over {} ranks",
+                ranks.size
+            )));
+        }
+        sim.decompose(ranks.comm.clone())
+            .with_context(|| format!("{}: cannot run over {} ranks", path.display(), ranks.size))
+            .map_err(CliError::bad_input)?;
+        if ranks.rank != 0 {
+            return run_other_rank(&mut sim, plan);
+        }
+    }
+    // rank 0 of several tells the others whether the folder and frame 0 could be written
+    let agreed =
+        |sim: &Simulation<V>, failed: bool| if ranks.is_some() { sim.any_rank(failed) } else { failed };
+    let prepared = prepare_output(&dir, &scenario);
+    agreed(&sim, prepared.is_err());
+    let (output, scene_tag) = prepared?;
+    log_setup(path, &scenario, &sim, threads, &dir);
     if args.png {
         crate::render_cmd::attach_png_sink(
             &mut sim,
@@ -53,10 +73,31 @@ fn run_in<V: CliDimension>(
             args.slice,
         )?;
     }
-    sim.attach_output(output, plan).context("cannot write the initial frame").map_err(CliError::bad_input)?;
+    let attached = sim.attach_output(output, plan);
+    agreed(&sim, attached.is_err());
+    attached.context("cannot write the initial frame").map_err(CliError::bad_input)?;
     let checkpoints =
         args.checkpoint_every.map(|every| crate::drive::Checkpoints::new(&dir, every, scene_tag, 0.0));
     drive_and_report(&mut sim, &dir, checkpoints, verbosity)
+}
+
+/// A rank other than 0 of a run over several: steps with the others, sending its particles
+/// to rank 0 for each frame; rank 0 writes the output and reports. Returns when the run
+/// ends, or with rank 0's error if it could not write the folder or frame 0.
+fn run_other_rank<V: Vector>(sim: &mut Simulation<V>, plan: OutputPlan) -> Result<(), CliError> {
+    let rank_zero_failed =
+        || CliError::bad_input(anyhow::anyhow!("rank 0 could not write the output folder"));
+    if sim.any_rank(false) {
+        return Err(rank_zero_failed());
+    }
+    sim.attach_output_plan(plan).map_err(CliError::bad_input)?;
+    if sim.any_rank(false) {
+        return Err(rank_zero_failed());
+    }
+    match crate::drive::drive(sim, None, |_| {}) {
+        Ok(_) => Ok(()),
+        Err(e) => Err(CliError::run_failed(e)),
+    }
 }
 
 /// Frame and probe intervals of a scenario.

@@ -5,4 +5,5 @@
 
 mod checkpoint;
 mod cli;
+mod mpi;
 mod pictures;

@@ -1,0 +1,150 @@
+//! `mpirun -n 2 terrasph run …` (the `mpi` feature, the MPI issue): two ranks write the
+//! frames of one process byte for byte (water and walls in 2D and 3D, dry soil), and what ranks cannot do yet is refused. Needs Open
+//! MPI (`.ci/run` installs it; README, "Runs over MPI"); without the feature only the refusal
+//! of a launch under MPI is tested.
+
+#[cfg(feature = "mpi")]
+use super::cli::terrasph;
+use super::cli::{assert_exit, assets, stderr, temp_dir};
+#[cfg(feature = "mpi")]
+use std::path::Path;
+use std::process::Command;
+#[cfg(feature = "mpi")]
+use std::process::Output;
+
+/// The scene arguments of a short run of `file` with `sets`.
+fn scene(file: &str, sets: &[&str]) -> Vec<String> {
+    let mut a = vec![assets().join(file).display().to_string()];
+    for s in sets {
+        a.extend(["--set".to_string(), s.to_string()]);
+    }
+    a
+}
+
+/// `mpirun -n <ranks> terrasph <args>` as CI runs it in a container.
+#[cfg(feature = "mpi")]
+fn mpirun(ranks: usize, args: &[String]) -> Output {
+    let out = Command::new("mpirun")
+        .args(["--allow-run-as-root", "--oversubscribe", "-n", &ranks.to_string()])
+        .arg(env!("CARGO_BIN_EXE_terrasph"))
+        .args(args)
+        .env("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
+        .env_remove("RUST_LOG")
+        .env_remove("RAYON_NUM_THREADS")
+        .output()
+        .expect("cannot start mpirun (install Open MPI: README, \"Runs over MPI\")");
+    assert!(!stderr(&out).contains("panicked"), "a rank panicked:\n{}", stderr(&out));
+    out
+}
+
+/// Every frame file of `a` (csv/ and vtu/) is in `b` with the same bytes; how many.
+#[cfg(feature = "mpi")]
+fn same_frames(a: &Path, b: &Path) -> usize {
+    let mut n = 0;
+    for sub in ["csv", "vtu"] {
+        let mut names: Vec<_> =
+            std::fs::read_dir(a.join(sub)).unwrap().map(|e| e.unwrap().file_name()).collect();
+        names.sort();
+        for f in names {
+            let (x, y) = (std::fs::read(a.join(sub).join(&f)).unwrap(), std::fs::read(b.join(sub).join(&f)));
+            assert!(y.is_ok_and(|y| y == x), "{sub}/{f:?} differs between one process and two ranks");
+            n += 1;
+        }
+    }
+    n
+}
+
+#[cfg(feature = "mpi")]
+fn one_and_two_ranks(tag: &str, args: &[String]) -> usize {
+    let dir = temp_dir(tag);
+    let (one, two) = (dir.join("one"), dir.join("two"));
+    let with_out = |d: &Path| {
+        let mut a = vec!["run".to_string()];
+        a.extend_from_slice(args);
+        a.extend(["--out".into(), d.display().to_string(), "--threads".into(), "1".into(), "-q".into()]);
+        a
+    };
+    assert_exit(&terrasph(with_out(&one)), 0);
+    assert_exit(&mpirun(2, &with_out(&two)), 0);
+    let n = same_frames(&one, &two);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(two.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["ranks"], 2);
+    let steps = |d: &Path| {
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+        s["steps"].as_u64().unwrap()
+    };
+    assert_eq!(steps(&one), steps(&two));
+    std::fs::remove_dir_all(&dir).unwrap();
+    n
+}
+
+#[cfg(feature = "mpi")]
+#[test]
+fn two_ranks_write_the_dam_breaks_frames_of_one_process_byte_for_byte() {
+    let d2 = scene("dam_break.ron", &["resolution.dx=0.0073", "probes=[]", "time.end=0.1"]);
+    assert_eq!(one_and_two_ranks("mpi-2d", &d2), 22, "frames 0 to 10, CSV and VTU");
+    let d3 = scene(
+        "dam_break_3d.ron",
+        &["resolution.dx=0.04", "probes=[]", "time.end=0.05", "output.every=0.025"],
+    );
+    assert_eq!(one_and_two_ranks("mpi-3d", &d3), 6, "frames 0 to 2, CSV and VTU");
+}
+
+#[cfg(feature = "mpi")]
+#[test]
+fn two_ranks_write_the_column_collapses_frames_of_one_process_byte_for_byte() {
+    let soil = scene("column_collapse.ron", &["resolution.dx=0.01", "time.end=0.1", "output.every=0.025"]);
+    assert_eq!(one_and_two_ranks("mpi-soil", &soil), 10, "frames 0 to 4, CSV and VTU");
+}
+
+#[cfg(feature = "mpi")]
+#[test]
+fn what_two_ranks_cannot_do_yet_is_refused_with_exit_2() {
+    let dir = temp_dir("mpi-refused");
+    let run = |args: Vec<String>| {
+        let mut a = vec!["run".to_string()];
+        a.extend(args);
+        a.extend(["--out".into(), dir.join("out").display().to_string(), "-q".into()]);
+        mpirun(2, &a)
+    };
+    let seepage = run(scene("saturated_column.ron", &[]));
+    assert_exit(&seepage, 2);
+    assert!(
+        stderr(&seepage).contains("cannot run over 2 ranks: the scene needs the `seepage` plugin, which a run over several ranks does not support yet"),
+        "{}",
+        stderr(&seepage)
+    );
+    let mut ck = scene("dam_break.ron", &["resolution.dx=0.0073", "probes=[]"]);
+    ck.extend(["--checkpoint-every".into(), "0.01".into()]);
+    let ck = run(ck);
+    assert_exit(&ck, 2);
+    assert!(
+        stderr(&ck).contains("--checkpoint-every: checkpoints are not supported yet in a run over 2 ranks")
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Without the `mpi` feature a launch as one of several ranks is refused (it would run the
+/// whole scene once per rank into the same folder).
+#[cfg(not(feature = "mpi"))]
+#[test]
+fn a_terrasph_without_mpi_refuses_a_launch_as_one_of_several_ranks() {
+    let dir = temp_dir("no-mpi");
+    let out = Command::new(env!("CARGO_BIN_EXE_terrasph"))
+        .arg("run")
+        .args(scene("hydrostatic.ron", &["time.end=0.01"]))
+        .args(["--out", &dir.join("out").display().to_string()])
+        .env("OMPI_COMM_WORLD_SIZE", "2")
+        .output()
+        .unwrap();
+    assert_exit(&out, 2);
+    assert!(
+        stderr(&out).contains("launched as one of 2 MPI ranks, but this terrasph was built without MPI: build it with `cargo build --release -p terrasph-cli --features mpi`"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.join("out").exists(), "nothing written");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
