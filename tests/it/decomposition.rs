@@ -152,14 +152,26 @@ fn a_column_collapse_on_two_thread_ranks_is_bit_identical_to_one_process() {
     assert!(rel < 1e-12, "energy budget {rel:e} of its total");
 }
 
+/// Saturated soil: two phases superimposed, coupled by the pore pressure and the Darcy drag,
+/// on a floor of held particles (the `Held` marker travels with them).
+#[test]
+fn a_saturated_column_on_two_thread_ranks_is_bit_identical_to_one_process() {
+    let build = || common::build("saturated_column.ron", &[]);
+    let one = run(build, 0, 300);
+    let split = run(build, 2, 300);
+    let rel = same_as_one_process("saturated column, 2 ranks", &one, &split);
+    assert!(split.ghosts > 0);
+    assert!(rel < 1e-12, "energy budget {rel:e} of its total");
+}
+
 #[test]
 fn a_scene_with_what_ranks_do_not_exchange_yet_is_refused_by_name() {
     let comm = || Comm(Arc::new(ThreadComm::group(1).remove(0)));
-    let mut seepage = common::build("saturated_column.ron", &[]);
-    assert_eq!(seepage.decompose(comm()), Err(DecomposeError::Plugin("seepage")));
+    let mut jet = common::build("jet_dry.ron", &["resolution.dx=0.01", "probes=[]"]);
+    assert_eq!(jet.decompose(comm()), Err(DecomposeError::Plugin("inflow")));
     assert_eq!(
-        DecomposeError::Plugin("seepage").to_string(),
-        "the scene needs the `seepage` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil)"
+        DecomposeError::Plugin("inflow").to_string(),
+        "the scene needs the `inflow` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold)"
     );
     let mut probes = common::build("dam_break.ron", &["resolution.dx=0.0073"]);
     assert_eq!(probes.decompose(comm()), Err(DecomposeError::Unsupported("probes")));

@@ -24,7 +24,7 @@ pub struct Ranks {
     /// Number of ranks.
     pub size: usize,
     #[cfg(feature = "mpi")]
-    _link: mpi_link::MpiLink,
+    _universe: mpi::environment::Universe,
 }
 
 impl std::fmt::Debug for Ranks {
@@ -51,82 +51,41 @@ fn start(n: usize) -> Result<Option<Ranks>, CliError> {
 
 #[cfg(feature = "mpi")]
 fn start(_n: usize) -> Result<Option<Ranks>, CliError> {
-    let (link, comm) = mpi_link::MpiLink::start()
-        .map_err(|e| CliError::bad_input(anyhow::anyhow!("cannot start MPI: {e}")))?;
-    use terrasph_engine::ground::comm::Communicator as _;
-    let (rank, size) = (comm.rank(), comm.size());
+    use mpi::traits::Communicator as _;
+    // the step runs on a rayon worker, so MPI is called from a thread other than the one
+    // that initialised it, one call at a time: MPI_THREAD_SERIALIZED
+    let Some((universe, level)) = mpi::initialize_with_threading(mpi::Threading::Serialized) else {
+        return Err(CliError::bad_input(anyhow::anyhow!("cannot start MPI: it is initialised already")));
+    };
+    if level < mpi::Threading::Serialized {
+        return Err(CliError::bad_input(anyhow::anyhow!(
+            "this MPI library offers thread support {level:?}; terrasph calls it from a worker thread and needs Serialized"
+        )));
+    }
+    let world = universe.world();
+    let (rank, size) = (world.rank() as usize, world.size() as usize);
     if size == 1 {
         return Ok(None);
     }
-    Ok(Some(Ranks { comm: Comm(std::sync::Arc::new(comm)), rank, size, _link: link }))
+    let comm = Comm(std::sync::Arc::new(mpi_comm::MpiComm { rank, size }));
+    Ok(Some(Ranks { comm, rank, size, _universe: universe }))
 }
 
 #[cfg(feature = "mpi")]
-mod mpi_link {
-    //! MPI on a thread of its own: it initialises MPI, makes every MPI call and finalises
-    //! it, so MPI is used from one thread only (`Threading::Single`) while the step runs on
-    //! rayon's workers; the engine's [`Communicator`] hands it each exchange over a channel.
+mod mpi_comm {
     use mpi::Count;
     use mpi::datatype::{Partition, PartitionMut};
-    use mpi::traits::{Communicator as _, CommunicatorCollectives as _};
-    use std::sync::Mutex;
-    use std::sync::mpsc::{Receiver, Sender, channel};
+    use mpi::topology::SimpleCommunicator;
+    use mpi::traits::CommunicatorCollectives as _;
     use terrasph_engine::ground::comm::Communicator;
 
-    enum Request {
-        Exchange(Vec<Vec<u8>>),
-        Finish,
-    }
-
-    /// The MPI thread; dropping it finalises MPI (after the run, when no exchange is left).
-    pub struct MpiLink {
-        requests: Sender<Request>,
-        thread: Option<std::thread::JoinHandle<()>>,
-    }
-
-    /// The engine's communicator: each call is one request to the MPI thread and its reply.
+    /// The engine's [`Communicator`] over MPI's world communicator. It holds no MPI handle:
+    /// each call names `MPI_COMM_WORLD` on the thread it runs on, which MPI allows at
+    /// `Threading::Serialized` (the engine makes one call at a time, from the system running
+    /// the step).
     pub struct MpiComm {
-        rank: usize,
-        size: usize,
-        link: Mutex<(Sender<Request>, Receiver<Vec<Vec<u8>>>)>,
-    }
-
-    impl MpiLink {
-        /// Starts the MPI thread and initialises MPI on it.
-        pub fn start() -> Result<(MpiLink, MpiComm), String> {
-            let (requests, incoming) = channel::<Request>();
-            let (reply, replies) = channel::<Vec<Vec<u8>>>();
-            let (ready, started) = channel::<Result<(usize, usize), String>>();
-            let thread = std::thread::Builder::new()
-                .name("mpi".into())
-                .spawn(move || {
-                    let Some(universe) = mpi::initialize() else {
-                        let _ = ready.send(Err("MPI is initialised already".into()));
-                        return;
-                    };
-                    let world = universe.world();
-                    let _ = ready.send(Ok((world.rank() as usize, world.size() as usize)));
-                    while let Ok(Request::Exchange(sends)) = incoming.recv() {
-                        if reply.send(exchange(&world, sends)).is_err() {
-                            break;
-                        }
-                    }
-                    drop(universe); // MPI_Finalize
-                })
-                .map_err(|e| e.to_string())?;
-            let (rank, size) = started.recv().map_err(|e| e.to_string())??;
-            let comm = MpiComm { rank, size, link: Mutex::new((requests.clone(), replies)) };
-            Ok((MpiLink { requests, thread: Some(thread) }, comm))
-        }
-    }
-
-    impl Drop for MpiLink {
-        fn drop(&mut self) {
-            let _ = self.requests.send(Request::Finish);
-            if let Some(t) = self.thread.take() {
-                let _ = t.join();
-            }
-        }
+        pub rank: usize,
+        pub size: usize,
     }
 
     impl Communicator for MpiComm {
@@ -136,50 +95,44 @@ mod mpi_link {
         fn size(&self) -> usize {
             self.size
         }
+        /// The sizes by `MPI_Alltoall`, the bytes by `MPI_Alltoallv`.
         fn exchange(&self, sends: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
-            let link = self.link.lock().unwrap_or_else(|p| p.into_inner());
-            link.0.send(Request::Exchange(sends)).expect("the MPI thread runs until the run ends");
-            link.1.recv().expect("the MPI thread replies to every exchange")
-        }
-    }
-
-    /// `sends[r]` to rank r, what each rank sent here back: the sizes by `MPI_Alltoall`, the
-    /// bytes by `MPI_Alltoallv`.
-    fn exchange(world: &mpi::topology::SimpleCommunicator, sends: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
-        let n = world.size() as usize;
-        assert_eq!(sends.len(), n, "one message per rank");
-        let counts: Vec<Count> = sends
-            .iter()
-            .map(|s| Count::try_from(s.len()).expect("a message to one rank under 2 GiB"))
-            .collect();
-        let mut received_counts: Vec<Count> = vec![0; n];
-        world.all_to_all_into(&counts[..], &mut received_counts[..]);
-        let offsets = |c: &[Count]| -> Vec<Count> {
-            c.iter()
-                .scan(0, |at, &k| {
-                    let here = *at;
-                    *at += k;
-                    Some(here)
-                })
+            let world = SimpleCommunicator::world();
+            let n = self.size;
+            assert_eq!(sends.len(), n, "one message per rank");
+            let counts: Vec<Count> = sends
+                .iter()
+                .map(|s| Count::try_from(s.len()).expect("a message to one rank under 2 GiB"))
+                .collect();
+            let mut received_counts: Vec<Count> = vec![0; n];
+            world.all_to_all_into(&counts[..], &mut received_counts[..]);
+            let offsets = |c: &[Count]| -> Vec<Count> {
+                c.iter()
+                    .scan(0, |at, &k| {
+                        let here = *at;
+                        *at += k;
+                        Some(here)
+                    })
+                    .collect()
+            };
+            let (send_at, receive_at) = (offsets(&counts), offsets(&received_counts));
+            // never an empty allocation: an empty Vec's pointer is 1, which Open MPI reads as
+            // MPI_IN_PLACE (MPI_ERR_ARG from MPI_Alltoallv)
+            let mut buffer: Vec<u8> = Vec::with_capacity(sends.iter().map(Vec::len).sum::<usize>().max(1));
+            sends.iter().for_each(|s| buffer.extend_from_slice(s));
+            let total: usize = received_counts.iter().map(|&k| k as usize).sum();
+            let mut received: Vec<u8> = Vec::with_capacity(total.max(1));
+            received.resize(total, 0);
+            {
+                let out = Partition::new(&buffer[..], &counts[..], &send_at[..]);
+                let mut into = PartitionMut::new(&mut received[..], &received_counts[..], &receive_at[..]);
+                world.all_to_all_varcount_into(&out, &mut into);
+            }
+            receive_at
+                .iter()
+                .zip(&received_counts)
+                .map(|(&at, &k)| received[at as usize..(at + k) as usize].to_vec())
                 .collect()
-        };
-        let (send_at, receive_at) = (offsets(&counts), offsets(&received_counts));
-        // never an empty allocation: an empty Vec's pointer is 1, which Open MPI reads as
-        // MPI_IN_PLACE (MPI_ERR_ARG from MPI_Alltoallv)
-        let mut buffer: Vec<u8> = Vec::with_capacity(sends.iter().map(Vec::len).sum::<usize>().max(1));
-        sends.iter().for_each(|s| buffer.extend_from_slice(s));
-        let total: usize = received_counts.iter().map(|&k| k as usize).sum();
-        let mut received: Vec<u8> = Vec::with_capacity(total.max(1));
-        received.resize(total, 0);
-        {
-            let out = Partition::new(&buffer[..], &counts[..], &send_at[..]);
-            let mut into = PartitionMut::new(&mut received[..], &received_counts[..], &receive_at[..]);
-            world.all_to_all_varcount_into(&out, &mut into);
         }
-        receive_at
-            .iter()
-            .zip(&received_counts)
-            .map(|(&at, &k)| received[at as usize..(at + k) as usize].to_vec())
-            .collect()
     }
 }

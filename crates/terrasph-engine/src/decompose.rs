@@ -12,14 +12,14 @@ use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
 
 /// The plugins a decomposed run supports so far.
-pub const DECOMPOSED_PLUGINS: [&str; 4] = ["core", "water", "walls", "soil"];
+pub const DECOMPOSED_PLUGINS: [&str; 6] = ["core", "water", "walls", "soil", "seepage", "hold"];
 
 /// Why a simulation cannot be decomposed.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum DecomposeError {
     /// A plugin whose state is not yet exchanged between ranks.
     #[error(
-        "the scene needs the `{0}` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil)"
+        "the scene needs the `{0}` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold)"
     )]
     Plugin(&'static str),
     /// Something of the scene not yet exchanged between ranks.
@@ -116,6 +116,12 @@ impl<V: Vector> Simulation<V> {
             Some(c) => c.any(flag),
             None => flag,
         }
+    }
+
+    /// Particles this rank owns (ghosts not counted): every particle in one process.
+    pub fn owned_count(&self) -> usize {
+        let mut q = self.world.try_query_filtered::<(), (With<ParticleId>, Without<Ghost>)>();
+        q.as_mut().map_or(0, |q| q.iter(&self.world).count())
     }
 
     /// Whether this simulation is one rank of a decomposed run, and which of how many.

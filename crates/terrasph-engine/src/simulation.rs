@@ -120,6 +120,9 @@ pub struct Summary {
     /// Ranks of a run over several (`Simulation::decompose`); absent in one process.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ranks: Option<usize>,
+    /// Rank 0's share of the halo exchange of a run over several ranks; absent in one process.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub halo: Option<crate::services::halo::HaloReport>,
     /// Frames written.
     pub frames: usize,
     /// Units note.
@@ -314,6 +317,10 @@ impl<V: Vector> Simulation<V> {
             plugins: self.plugins.clone(),
             threads: rayon::current_num_threads(),
             ranks: self.rank().map(|r| r.1),
+            halo: self
+                .world
+                .get_resource::<crate::services::halo::Halo<V>>()
+                .map(|h| h.report(self.owned_count())),
             frames: self.world.resource::<OutputState>().frames_written,
             stage_seconds: self.world.resource::<crate::ground::profile::StageTimes>().table(),
             energy: crate::services::energy::EnergyReport::new(

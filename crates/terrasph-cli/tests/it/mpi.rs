@@ -1,5 +1,5 @@
 //! `mpirun -n 2 terrasph run …` (the `mpi` feature, the MPI issue): two ranks write the
-//! frames of one process byte for byte (water and walls in 2D and 3D, dry soil), and what ranks cannot do yet is refused. Needs Open
+//! frames of one process byte for byte (water and walls in 2D and 3D, dry and saturated soil), and what ranks cannot do yet is refused. Needs Open
 //! MPI (`.ci/run` installs it; README, "Runs over MPI"); without the feature only the refusal
 //! of a launch under MPI is tested.
 
@@ -94,9 +94,11 @@ fn two_ranks_write_the_dam_breaks_frames_of_one_process_byte_for_byte() {
 
 #[cfg(feature = "mpi")]
 #[test]
-fn two_ranks_write_the_column_collapses_frames_of_one_process_byte_for_byte() {
+fn two_ranks_write_the_frames_of_dry_and_saturated_soil_of_one_process_byte_for_byte() {
     let soil = scene("column_collapse.ron", &["resolution.dx=0.01", "time.end=0.1", "output.every=0.025"]);
     assert_eq!(one_and_two_ranks("mpi-soil", &soil), 10, "frames 0 to 4, CSV and VTU");
+    let saturated = scene("saturated_column.ron", &["time.end=0.1", "output.every=0.05"]);
+    assert_eq!(one_and_two_ranks("mpi-saturated", &saturated), 6, "frames 0 to 2, CSV and VTU");
 }
 
 #[cfg(feature = "mpi")]
@@ -109,12 +111,12 @@ fn what_two_ranks_cannot_do_yet_is_refused_with_exit_2() {
         a.extend(["--out".into(), dir.join("out").display().to_string(), "-q".into()]);
         mpirun(2, &a)
     };
-    let seepage = run(scene("saturated_column.ron", &[]));
-    assert_exit(&seepage, 2);
+    let jet = run(scene("jet_dry.ron", &["resolution.dx=0.01", "probes=[]"]));
+    assert_exit(&jet, 2);
     assert!(
-        stderr(&seepage).contains("cannot run over 2 ranks: the scene needs the `seepage` plugin, which a run over several ranks does not support yet"),
+        stderr(&jet).contains("cannot run over 2 ranks: the scene needs the `inflow` plugin, which a run over several ranks does not support yet"),
         "{}",
-        stderr(&seepage)
+        stderr(&jet)
     );
     let mut ck = scene("dam_break.ron", &["resolution.dx=0.0073", "probes=[]"]);
     ck.extend(["--checkpoint-every".into(), "0.01".into()]);

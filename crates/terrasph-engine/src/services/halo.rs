@@ -114,6 +114,35 @@ pub struct Halo<V: Vector> {
     pub records_sent: u64,
     /// Particles this rank handed to another so far (they left its slab).
     pub migrated: u64,
+    /// Bytes of particle records this rank sent so far.
+    pub bytes_sent: u64,
+    /// Wall time in the exchange so far, waiting for the other ranks included \[s\].
+    pub seconds: f64,
+    /// Of which in the communicator's calls (the transfer and the wait for the slowest rank)
+    /// \[s\].
+    pub comm_seconds: f64,
+}
+
+/// What `summary.json` reports of a decomposed run (rank 0's share): `halo`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct HaloReport {
+    /// Ranks.
+    pub ranks: usize,
+    /// Particles rank 0 owns now.
+    pub owned: usize,
+    /// Ghosts rank 0 holds now.
+    pub ghosts: usize,
+    /// List rebuilds (ghosts re-chosen, particles migrated).
+    pub rebuilds: u64,
+    /// Particles rank 0 handed to another rank.
+    pub migrated: u64,
+    /// Bytes of particle records rank 0 sent.
+    pub bytes_sent: u64,
+    /// Wall time of rank 0 in the exchange, waiting included \[s\].
+    pub seconds: f64,
+    /// Of which in the communicator's calls: the transfer and the wait for the slowest rank
+    /// \[s\].
+    pub comm_seconds: f64,
 }
 
 impl<V: Vector> Halo<V> {
@@ -129,11 +158,27 @@ impl<V: Vector> Halo<V> {
             rebuilds: 0,
             records_sent: 0,
             migrated: 0,
+            bytes_sent: 0,
+            seconds: 0.0,
+            comm_seconds: 0.0,
         }
     }
     /// Ghosts held now.
     pub fn ghost_count(&self) -> usize {
         self.ghosts.iter().map(Vec::len).sum()
+    }
+    /// The report of this rank with `owned` particles.
+    pub fn report(&self, owned: usize) -> HaloReport {
+        HaloReport {
+            ranks: self.slabs.ranks(),
+            owned,
+            ghosts: self.ghost_count(),
+            rebuilds: self.rebuilds,
+            migrated: self.migrated,
+            bytes_sent: self.bytes_sent,
+            seconds: self.seconds,
+            comm_seconds: self.comm_seconds,
+        }
     }
 }
 
@@ -238,26 +283,59 @@ fn decode<V: Vector>(bytes: &[u8], extra: usize) -> Vec<Record<V>> {
         .collect()
 }
 
-/// Writes record `r` into the components of `e`.
-fn apply<V: Vector>(world: &mut World, e: Entity, r: &Record<V>) {
-    let mut ent = world.entity_mut(e);
-    ent.insert((
-        ParticleId(r.id),
-        MaterialId(r.material),
-        Position(r.vectors[0]),
-        InitialPosition(r.vectors[1]),
-        Velocity(r.vectors[2]),
-        HalfVelocity(r.vectors[3]),
-        Acceleration(r.vectors[4]),
-        Mass(r.scalars[0]),
-        Density(r.scalars[1]),
-        HalfDensity(r.scalars[2]),
-        DensityRate(r.scalars[3]),
-        Pressure(r.scalars[4]),
-        Stress(r.stress),
-    ));
-    if !r.extra.is_empty() {
-        for (f, &v) in halo_fields(world).iter().zip(&r.extra) {
+/// The components a refresh writes.
+type StateQueryMut<V> = (
+    &'static mut ParticleId,
+    &'static mut MaterialId,
+    &'static mut Position<V>,
+    &'static mut InitialPosition<V>,
+    &'static mut Velocity<V>,
+    &'static mut HalfVelocity<V>,
+    &'static mut Acceleration<V>,
+    &'static mut Mass,
+    &'static mut Density,
+    &'static mut HalfDensity,
+    &'static mut DensityRate,
+    &'static mut Pressure,
+    &'static mut Stress,
+);
+
+/// Writes each record into the components of its entity (`entities[k]` gets `records[k]`).
+fn apply<V: Vector>(world: &mut World, entities: &[Entity], records: &[Record<V>]) {
+    let mut q = world.query::<StateQueryMut<V>>();
+    for (&e, r) in entities.iter().zip(records) {
+        let (
+            mut id,
+            mut m,
+            mut x,
+            mut x0,
+            mut v,
+            mut vh,
+            mut a,
+            mut mass,
+            mut rho,
+            mut rhoh,
+            mut drho,
+            mut p,
+            mut s,
+        ) = q.get_mut(world, e).expect("a particle the halo holds has every state component");
+        id.0 = r.id;
+        m.0 = r.material;
+        x.0 = r.vectors[0];
+        x0.0 = r.vectors[1];
+        v.0 = r.vectors[2];
+        vh.0 = r.vectors[3];
+        a.0 = r.vectors[4];
+        mass.0 = r.scalars[0];
+        rho.0 = r.scalars[1];
+        rhoh.0 = r.scalars[2];
+        drho.0 = r.scalars[3];
+        p.0 = r.scalars[4];
+        s.0 = r.stress;
+    }
+    let fields = halo_fields(world);
+    for (&e, r) in entities.iter().zip(records) {
+        for (f, &v) in fields.iter().zip(&r.extra) {
             if !v.is_nan() {
                 (f.write)(world, e, v);
             }
@@ -267,7 +345,7 @@ fn apply<V: Vector>(world: &mut World, e: Entity, r: &Record<V>) {
 
 /// Spawns one particle per record (a ghost when `ghost`), in record order.
 fn spawn<V: Vector>(world: &mut World, records: &[Record<V>], ghost: bool) -> Vec<Entity> {
-    records
+    let entities: Vec<Entity> = records
         .iter()
         .map(|r| {
             let b = ParticleBundle::new(
@@ -278,11 +356,11 @@ fn spawn<V: Vector>(world: &mut World, records: &[Record<V>], ghost: bool) -> Ve
                 r.scalars[0],
                 r.scalars[1],
             );
-            let e = if ghost { world.spawn((b, Ghost)).id() } else { world.spawn(b).id() };
-            apply(world, e, r);
-            e
+            if ghost { world.spawn((b, Ghost)).id() } else { world.spawn(b).id() }
         })
-        .collect()
+        .collect();
+    apply(world, &entities, records);
+    entities
 }
 
 /// The owned particles (not ghosts) with their wrapped positions, in storage order.
@@ -295,20 +373,21 @@ fn owned<V: Vector>(world: &mut World) -> Vec<(Entity, V)> {
 /// Whether this rank's owned particles need the neighbour lists rebuilt: the Verlet skin's
 /// test ([`crate::skin::VerletSkin::can_reuse`]) on the positions at the last rebuild.
 fn needs_rebuild<V: Vector>(world: &mut World) -> bool {
-    let now = owned::<V>(world);
-    let halo = world.resource::<Halo<V>>();
-    let cache = world.resource::<ParticleCache<V>>();
+    let mut q = world.query_filtered::<(Entity, &Position<V>), Without<Ghost>>();
+    let (halo, cache) = (world.resource::<Halo<V>>(), world.resource::<ParticleCache<V>>());
     let skin = &cache.skin;
-    if skin.max_move <= 0.0 || skin.pending.is_some() || halo.reference.len() != now.len() {
+    if skin.max_move <= 0.0 || skin.pending.is_some() || halo.reference.is_empty() {
         return true;
     }
     let r2 = skin.max_move * skin.max_move;
     // storage order of the owned particles is unchanged between rebuilds (nothing owned is
-    // spawned or despawned), so the reference lines up with `now`
-    halo.reference
-        .iter()
-        .zip(&now)
-        .any(|((e0, x0), (e, x))| e0 != e || cache.grid.min_image(*x - *x0).length_squared() > r2)
+    // spawned or despawned), so the reference lines up with the query
+    let mut now = q.iter(world);
+    let moved = halo.reference.iter().any(|(e0, x0)| match now.next() {
+        Some((e, x)) => *e0 != e || cache.grid.min_image(cache.grid.wrap(x.0) - *x0).length_squared() > r2,
+        None => true,
+    });
+    moved || now.next().is_some()
 }
 
 /// System (exclusive, `Neighbours`, before `build_cache`): the halo exchange of a decomposed
@@ -318,16 +397,43 @@ fn needs_rebuild<V: Vector>(world: &mut World) -> bool {
 /// overwrites each ghost with its owner's state. Reads and writes every particle component,
 /// the [`Halo`] and the cache's skin.
 pub fn exchange_halo<V: Vector>(world: &mut World) {
-    let comm = world.resource::<Comm>().clone();
-    let rebuild = comm.any(needs_rebuild::<V>(world));
-    if rebuild {
-        rebuild_halo::<V>(world, &comm);
-    } else {
-        refresh_ghosts::<V>(world, &comm);
+    let start = std::time::Instant::now();
+    let comm = Timed { comm: world.resource::<Comm>().clone(), seconds: std::cell::Cell::new(0.0) };
+    let need = needs_rebuild::<V>(world);
+    let rebuild = comm.call(|c| c.any(need));
+    let bytes = if rebuild { rebuild_halo::<V>(world, &comm) } else { refresh_ghosts::<V>(world, &comm) };
+    let mut h = world.resource_mut::<Halo<V>>();
+    h.bytes_sent += bytes;
+    h.seconds += start.elapsed().as_secs_f64();
+    h.comm_seconds += comm.seconds.get();
+}
+
+/// The communicator with a clock on its calls.
+struct Timed {
+    comm: Comm,
+    seconds: std::cell::Cell<f64>,
+}
+
+impl Timed {
+    fn call<T>(&self, f: impl FnOnce(&Comm) -> T) -> T {
+        let t = std::time::Instant::now();
+        let out = f(&self.comm);
+        self.seconds.set(self.seconds.get() + t.elapsed().as_secs_f64());
+        out
+    }
+    fn rank(&self) -> usize {
+        self.comm.rank()
+    }
+    fn size(&self) -> usize {
+        self.comm.size()
+    }
+    fn exchange(&self, sends: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
+        self.call(|c| c.0.exchange(sends))
     }
 }
 
-fn rebuild_halo<V: Vector>(world: &mut World, comm: &Comm) {
+/// The rebuild; the bytes sent.
+fn rebuild_halo<V: Vector>(world: &mut World, comm: &Timed) -> u64 {
     let (me, n) = (comm.rank(), comm.size());
     let (slabs, width) = {
         let h = world.resource::<Halo<V>>();
@@ -353,7 +459,8 @@ fn rebuild_halo<V: Vector>(world: &mut World, comm: &Comm) {
     for e in leaving.into_iter().flatten() {
         world.despawn(e);
     }
-    let arrived = comm.0.exchange(sends);
+    let mut bytes: u64 = sends.iter().map(|b| b.len() as u64).sum();
+    let arrived = comm.exchange(sends);
     for bytes in &arrived {
         spawn(world, &decode::<V>(bytes, extra), false);
     }
@@ -376,7 +483,8 @@ fn rebuild_halo<V: Vector>(world: &mut World, comm: &Comm) {
         encode::<V>(world, es, &mut sends[r]);
         records += es.len() as u64;
     }
-    let received = comm.0.exchange(sends);
+    bytes += sends.iter().map(|b| b.len() as u64).sum::<u64>();
+    let received = comm.exchange(sends);
     let ghosts: Vec<Vec<Entity>> =
         received.iter().map(|b| spawn(world, &decode::<V>(b, extra), true)).collect();
     // 3. the reference of the next decision, and a sort at this evaluation's build
@@ -389,9 +497,11 @@ fn rebuild_halo<V: Vector>(world: &mut World, comm: &Comm) {
     h.rebuilds += 1;
     h.records_sent += records;
     h.migrated += migrated;
+    bytes
 }
 
-fn refresh_ghosts<V: Vector>(world: &mut World, comm: &Comm) {
+/// The refresh; the bytes sent.
+fn refresh_ghosts<V: Vector>(world: &mut World, comm: &Timed) -> u64 {
     let extra = halo_fields(world).len();
     let sent = std::mem::take(&mut world.resource_mut::<Halo<V>>().sent);
     let mut sends = vec![Vec::new(); comm.size()];
@@ -399,19 +509,19 @@ fn refresh_ghosts<V: Vector>(world: &mut World, comm: &Comm) {
         encode::<V>(world, es, &mut sends[r]);
     }
     let records: u64 = sent.iter().map(|s| s.len() as u64).sum();
-    let received = comm.0.exchange(sends);
+    let bytes = sends.iter().map(|b| b.len() as u64).sum();
+    let received = comm.exchange(sends);
     let ghosts = std::mem::take(&mut world.resource_mut::<Halo<V>>().ghosts);
     for (from, bytes) in received.iter().enumerate() {
         let recs = decode::<V>(bytes, extra);
         debug_assert_eq!(recs.len(), ghosts[from].len(), "a refresh holds one record per ghost");
-        for (&e, r) in ghosts[from].iter().zip(&recs) {
-            apply(world, e, r);
-        }
+        apply(world, &ghosts[from], &recs);
     }
     let mut h = world.resource_mut::<Halo<V>>();
     h.sent = sent;
     h.ghosts = ghosts;
     h.records_sent += records;
+    bytes
 }
 
 /// System (`Neighbours`, after `build_cache`): marks the cache's ghost rows

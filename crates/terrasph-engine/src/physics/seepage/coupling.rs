@@ -39,12 +39,13 @@ pub const FIT_MIN_WET_FRACTION: f64 = 0.5;
 /// `rates.drho`.
 /// Where the pore-pressure spring would outrun the time step, both the term and its reaction
 /// are scaled down ([`terrasph_core::seepage::pore_coupling_limiter`]), counted in
-/// [`PoreCouplingStats`].
+/// [`PoreCouplingStats`] (over every rank's own particles in a decomposed run).
 pub fn seepage_coupling<V: Vector>(
     mut cache: ResMut<ParticleCache<V>>,
     seepage: Res<SeepageMaterials<V>>,
     config: Res<SimConfig<V>>,
     mut stats: ResMut<PoreCouplingStats>,
+    comm: Option<Res<crate::ground::comm::Comm>>,
     mut fits: Local<Vec<Option<FitGradient>>>,
     mut rows: Local<ListRows>,
 ) {
@@ -54,6 +55,15 @@ pub fn seepage_coupling<V: Vector>(
     let limited = with_kernel!(config.kernel, config.h, V::DIM, |k| coupling_pass(
         &mut cache, &seepage, &rows, k, step, fits
     ));
+    let limited = match comm {
+        // over several ranks: the step's record of all of them, in rank order
+        Some(comm) => comm
+            .gather_f64(&[limited.particles as f64, limited.smallest, limited.largest_omega_dt])
+            .iter()
+            .map(|r| LimitedFits { particles: r[0] as u64, smallest: r[1], largest_omega_dt: r[2] })
+            .fold(LimitedFits::NONE, LimitedFits::merge),
+        None => limited,
+    };
     stats.record(limited);
 }
 
@@ -185,9 +195,13 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
         })
         .collect();
     let coef_of = |soil: usize, water: usize| drag_coef[soil * n_mat + water];
-    let ParticleCache { pos, vel, mass, rho, p, c: sound, mat, rates, materials, grid, volume, .. } = cache;
+    let ParticleCache {
+        pos, vel, mass, rho, p, c: sound, mat, rates, materials, grid, volume, ghost, ..
+    } = cache;
     let (pos, vel, mass, rho, p, sound, mat, materials, grid, volume) =
         (&*pos, &*vel, &*mass, &*rho, &*p, &*sound, &*mat, &*materials, &*grid, &*volume);
+    // the limiter's record counts a ghost of another rank there, not here
+    let is_ghost = |i: usize| ghost.get(i).copied().unwrap_or(false);
     let s2 = kernel.support() * kernel.support();
     let soil_of = |i: usize| seepage.soil.get(mat[i] as usize).copied().flatten();
     let min_samples = FIT_SAMPLES_PER_UNKNOWN * (V::DIM + 1);
@@ -261,7 +275,7 @@ pub fn coupling_pass<V: Vector, K: Kernel>(
             }
             acc -= g_imp / s.grain_density;
             out.acc += acc;
-            limited
+            if is_ghost(i) { LimitedFits::NONE } else { limited }
         })
         .reduce(|| LimitedFits::NONE, LimitedFits::merge);
     // pass 2: water particles

@@ -102,7 +102,18 @@ impl<V: Vector> SphPlugin<V> for HoldPlugin {
     fn name(&self) -> &'static str {
         "hold"
     }
-    fn build(&self, _world: &mut World, schedule: &mut Schedule) {
+    fn build(&self, world: &mut World, schedule: &mut Schedule) {
+        // a held particle stays held on the ranks that hold it (services::halo)
+        crate::services::halo::add_halo_field(
+            world,
+            crate::services::checkpoint_fields::CheckpointField {
+                name: "hold.held",
+                read: |w, e| w.get::<hold::Held>(e).map(|_| 1.0),
+                write: |w, e, _| {
+                    w.entity_mut(e).insert(hold::Held);
+                },
+            },
+        );
         schedule.add_systems(
             hold::hold_in_place::<V>
                 .in_set(IntegrateSet::Update)
