@@ -85,11 +85,9 @@ impl<V: Vector> Simulation<V> {
         let width = HALO_STAGES * (1.0 + config.neighbour_skin) * 2.0 * config.h;
         let at: Vec<(Entity, f64)> = wrapped.iter().map(|(e, x)| (*e, x.get(axis))).collect();
         let slabs = Slabs::by_count(axis, at.iter().map(|p| p.1).collect(), comm.size(), periodic);
-        for &(e, x) in &at {
-            if slabs.owner(x) != comm.rank() {
-                self.world.despawn(e);
-            }
-        }
+        let mine: Vec<Entity> =
+            at.iter().filter(|(_, x)| slabs.owner(*x) == comm.rank()).map(|p| p.0).collect();
+        halo::keep_in_id_order::<V>(&mut self.world, &mine);
         self.world.insert_resource(Halo::<V>::new(slabs, width));
         self.world.insert_resource(comm);
         self.schedule.add_systems(

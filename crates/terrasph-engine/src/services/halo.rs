@@ -363,6 +363,25 @@ fn spawn<V: Vector>(world: &mut World, records: &[Record<V>], ghost: bool) -> Ve
     entities
 }
 
+/// Keeps only `keep` of the world's particles, respawned in particle-id order (the build's
+/// order, in which neighbours sit near each other in storage) with their whole state and
+/// the plugins' halo fields: despawning the others one by one would fill the holes with
+/// particles from the far end of the table (`Simulation::decompose`).
+pub fn keep_in_id_order<V: Vector>(world: &mut World, keep: &[Entity]) {
+    let mut ids: Vec<(u64, Entity)> =
+        keep.iter().map(|&e| (world.get::<ParticleId>(e).map_or(0, |i| i.0), e)).collect();
+    ids.sort_unstable_by_key(|p| p.0);
+    let order: Vec<Entity> = ids.into_iter().map(|p| p.1).collect();
+    let mut bytes = Vec::new();
+    encode::<V>(world, &order, &mut bytes);
+    let all: Vec<Entity> = world.query_filtered::<Entity, With<ParticleId>>().iter(world).collect();
+    for e in all {
+        world.despawn(e);
+    }
+    let extra = halo_fields(world).len();
+    spawn(world, &decode::<V>(&bytes, extra), false);
+}
+
 /// The owned particles (not ghosts) with their wrapped positions, in storage order.
 fn owned<V: Vector>(world: &mut World) -> Vec<(Entity, V)> {
     let grid = world.resource::<ParticleCache<V>>().grid.clone();
