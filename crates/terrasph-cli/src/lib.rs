@@ -56,6 +56,14 @@ pub fn main_with_args(args: impl IntoIterator<Item = OsString>) -> ExitCode {
 
 /// Runs the parsed command.
 pub fn run(cli: &Cli) -> Result<(), CliError> {
+    if !matches!(cli.command, Command::Run(_))
+        && let Some(n) = ranks::launched_size().filter(|&n| n > 1)
+    {
+        // every rank would do the whole command, into the same files
+        return Err(CliError::bad_input(anyhow::anyhow!(
+            "launched as one of {n} MPI ranks: only `terrasph run` runs over several ranks; run this command without mpirun"
+        )));
+    }
     match &cli.command {
         Command::Run(args) => run_cmd::run(args, cli.verbosity),
         Command::Check(args) => check_cmd::check(args),

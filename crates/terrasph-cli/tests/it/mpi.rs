@@ -148,5 +148,19 @@ fn a_terrasph_without_mpi_refuses_a_launch_as_one_of_several_ranks() {
         stderr(&out)
     );
     assert!(!dir.join("out").exists(), "nothing written");
+    // the other commands run in one process only, with or without the feature
+    let check = Command::new(env!("CARGO_BIN_EXE_terrasph"))
+        .arg("check")
+        .args(scene("hydrostatic.ron", &[]))
+        .env("OMPI_COMM_WORLD_SIZE", "2")
+        .output()
+        .unwrap();
+    assert_exit(&check, 2);
+    assert!(
+        stderr(&check)
+            .contains("launched as one of 2 MPI ranks: only `terrasph run` runs over several ranks"),
+        "{}",
+        stderr(&check)
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
