@@ -59,20 +59,23 @@ fn run_in<V: CliDimension>(
     // rank 0 of several tells the others whether the folder and frame 0 could be written
     let agreed =
         |sim: &Simulation<V>, failed: bool| if ranks.is_some() { sim.any_rank(failed) } else { failed };
-    let prepared = prepare_output(&dir, &scenario);
+    // the folder and the picture sink, whose failure the others must hear of before frame 0
+    let prepared = prepare_output(&dir, &scenario).and_then(|p| {
+        if args.png {
+            crate::render_cmd::attach_png_sink(
+                &mut sim,
+                &dir,
+                &args.colour_by,
+                scenario.resolution.dx,
+                args.view,
+                args.slice,
+            )?;
+        }
+        Ok(p)
+    });
     agreed(&sim, prepared.is_err());
     let (output, scene_tag) = prepared?;
     log_setup(path, &scenario, &sim, threads, &dir);
-    if args.png {
-        crate::render_cmd::attach_png_sink(
-            &mut sim,
-            &dir,
-            &args.colour_by,
-            scenario.resolution.dx,
-            args.view,
-            args.slice,
-        )?;
-    }
     let attached = sim.attach_output(output, plan);
     agreed(&sim, attached.is_err());
     attached.context("cannot write the initial frame").map_err(CliError::bad_input)?;

@@ -35,8 +35,9 @@ impl<V: Vector> Simulation<V> {
     /// scene, then calls this with its communicator. The domain is cut into slabs across the
     /// longest side of the particles' bounding box, with about as many particles each; this rank keeps the particles of its
     /// slab, and from the first step holds ghosts of the others' within
-    /// [`HALO_STAGES`] list supports of it. Each owned particle's state then evolves bit for
-    /// bit as in one process; the energy budget's sums may differ in round-off. Call before
+    /// [`HALO_STAGES`] list supports of it. Each owned particle's state is then meant to evolve
+    /// bit for bit as in one process (so it does in the scenes of `tests/it/decomposition.rs`);
+    /// the energy budget's sums, added rank by rank, differ in the last digits. Call before
     /// the first step and before attaching output (rank 0 `attach_output`, the others
     /// [`Simulation::attach_output_plan`]: rank 0 writes every rank's particles); the error
     /// says what is not supported yet.

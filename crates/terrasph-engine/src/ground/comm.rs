@@ -82,6 +82,7 @@ pub struct ThreadComm {
 
 #[derive(Debug)]
 struct Shared {
+    size: usize,
     barrier: Barrier,
     /// `slots[from][to]`: the message from one rank to another in the current call.
     slots: Mutex<Vec<Vec<Vec<u8>>>>,
@@ -90,8 +91,11 @@ struct Shared {
 impl ThreadComm {
     /// `n` connected ranks, 0 to n − 1.
     pub fn group(n: usize) -> Vec<ThreadComm> {
-        let shared =
-            Arc::new(Shared { barrier: Barrier::new(n), slots: Mutex::new(vec![vec![Vec::new(); n]; n]) });
+        let shared = Arc::new(Shared {
+            size: n,
+            barrier: Barrier::new(n),
+            slots: Mutex::new(vec![vec![Vec::new(); n]; n]),
+        });
         (0..n).map(|rank| ThreadComm { rank, shared: shared.clone() }).collect()
     }
 }
@@ -101,7 +105,7 @@ impl Communicator for ThreadComm {
         self.rank
     }
     fn size(&self) -> usize {
-        self.shared.barrier_size()
+        self.shared.size
     }
     fn exchange(&self, sends: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
         let n = self.size();
@@ -118,12 +122,6 @@ impl Communicator for ThreadComm {
         // nobody writes the next call's messages before everyone has read this one's
         self.shared.barrier.wait();
         received
-    }
-}
-
-impl Shared {
-    fn barrier_size(&self) -> usize {
-        self.slots.lock().unwrap_or_else(|p| p.into_inner()).len()
     }
 }
 

@@ -51,6 +51,7 @@ pub fn particles_bound<V: Vector>(
     // Fixed chunks, each a plain loop (no call per particle), reduced in order: the first
     // smallest bound in the cache's order, as a reduction over single particles gives.
     const CHUNK: usize = 1024;
+    let ghost = &cache.ghost; // empty in one process
     cache
         .mat
         .par_chunks(CHUNK)
@@ -61,7 +62,7 @@ pub fn particles_bound<V: Vector>(
             let mut b = StepBound::NONE;
             for (i, ((&k, &c), r)) in mat.iter().zip(c).zip(rates).enumerate() {
                 let m = &mats[k as usize];
-                if m.boundary || cache.is_ghost(chunk * CHUNK + i) {
+                if m.boundary || (!ghost.is_empty() && ghost[chunk * CHUNK + i]) {
                     continue;
                 }
                 b = b.min(particle_bound(

@@ -19,7 +19,8 @@
 //! The time step (a minimum), the watchdog (a failure anywhere stops every rank) and the
 //! energy budget (sums, added in rank order) are reduced over the ranks
 //! (`integrate::choose_time_step`, [`agree_status`], `energy::track_energy`): only the last
-//! may differ from one process, in round-off.
+//! may differ from one process, in the last digits (by at most 5.4e-14 of its total in
+//! `tests/it/decomposition.rs`).
 
 use crate::ground::cache::ParticleCache;
 use crate::ground::comm::Comm;
@@ -244,15 +245,29 @@ struct Record<V: Vector> {
     vectors: [V; 5],
     scalars: [f64; 5],
     stress: SymTensor,
-    /// The plugins' values ([`HaloFields`]), NaN where the particle has none.
+}
+
+/// Decoded records and, `extra` per record in record order, the plugins' values
+/// ([`HaloFields`], NaN where a particle has none): one flat column, so a refresh allocates
+/// nothing per particle.
+struct Records<V: Vector> {
+    records: Vec<Record<V>>,
     extra: Vec<f64>,
 }
 
-fn decode<V: Vector>(bytes: &[u8], extra: usize) -> Vec<Record<V>> {
+fn decode<V: Vector>(bytes: &[u8], extra: usize) -> Records<V> {
     let words: Vec<u64> =
         bytes.chunks_exact(8).map(|c| u64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+    let per = record_words::<V>(extra);
+    let s0 = 2 + 5 * V::DIM;
+    let values =
+        words.chunks_exact(per).flat_map(|w| w[s0 + 11..].iter().map(|&b| f64::from_bits(b))).collect();
+    Records { records: decode_states(&words, per), extra: values }
+}
+
+fn decode_states<V: Vector>(words: &[u64], per: usize) -> Vec<Record<V>> {
     words
-        .chunks_exact(record_words::<V>(extra))
+        .chunks_exact(per)
         .map(|w| {
             let f = |k: usize| f64::from_bits(w[k]);
             let vec_at = |k: usize| {
@@ -277,7 +292,6 @@ fn decode<V: Vector>(bytes: &[u8], extra: usize) -> Vec<Record<V>> {
                     yz: f(s0 + 9),
                     xz: f(s0 + 10),
                 },
-                extra: (0..extra).map(|k| f(s0 + 11 + k)).collect(),
             }
         })
         .collect()
@@ -301,9 +315,9 @@ type StateQueryMut<V> = (
 );
 
 /// Writes each record into the components of its entity (`entities[k]` gets `records[k]`).
-fn apply<V: Vector>(world: &mut World, entities: &[Entity], records: &[Record<V>]) {
+fn apply<V: Vector>(world: &mut World, entities: &[Entity], decoded: &Records<V>) {
     let mut q = world.query::<StateQueryMut<V>>();
-    for (&e, r) in entities.iter().zip(records) {
+    for (&e, r) in entities.iter().zip(&decoded.records) {
         let (
             mut id,
             mut m,
@@ -334,8 +348,11 @@ fn apply<V: Vector>(world: &mut World, entities: &[Entity], records: &[Record<V>
         s.0 = r.stress;
     }
     let fields = halo_fields(world);
-    for (&e, r) in entities.iter().zip(records) {
-        for (f, &v) in fields.iter().zip(&r.extra) {
+    if fields.is_empty() {
+        return;
+    }
+    for (&e, values) in entities.iter().zip(decoded.extra.chunks_exact(fields.len())) {
+        for (f, &v) in fields.iter().zip(values) {
             if !v.is_nan() {
                 (f.write)(world, e, v);
             }
@@ -344,8 +361,9 @@ fn apply<V: Vector>(world: &mut World, entities: &[Entity], records: &[Record<V>
 }
 
 /// Spawns one particle per record (a ghost when `ghost`), in record order.
-fn spawn<V: Vector>(world: &mut World, records: &[Record<V>], ghost: bool) -> Vec<Entity> {
-    let entities: Vec<Entity> = records
+fn spawn<V: Vector>(world: &mut World, decoded: &Records<V>, ghost: bool) -> Vec<Entity> {
+    let entities: Vec<Entity> = decoded
+        .records
         .iter()
         .map(|r| {
             let b = ParticleBundle::new(
@@ -359,7 +377,7 @@ fn spawn<V: Vector>(world: &mut World, records: &[Record<V>], ghost: bool) -> Ve
             if ghost { world.spawn((b, Ghost)).id() } else { world.spawn(b).id() }
         })
         .collect();
-    apply(world, &entities, records);
+    apply(world, &entities, decoded);
     entities
 }
 
@@ -533,7 +551,7 @@ fn refresh_ghosts<V: Vector>(world: &mut World, comm: &Timed) -> u64 {
     let ghosts = std::mem::take(&mut world.resource_mut::<Halo<V>>().ghosts);
     for (from, bytes) in received.iter().enumerate() {
         let recs = decode::<V>(bytes, extra);
-        debug_assert_eq!(recs.len(), ghosts[from].len(), "a refresh holds one record per ghost");
+        debug_assert_eq!(recs.records.len(), ghosts[from].len(), "a refresh holds one record per ghost");
         apply(world, &ghosts[from], &recs);
     }
     let mut h = world.resource_mut::<Halo<V>>();
