@@ -173,8 +173,6 @@ fn a_scene_with_what_ranks_do_not_exchange_yet_is_refused_by_name() {
         DecomposeError::Plugin("inflow").to_string(),
         "the scene needs the `inflow` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold)"
     );
-    let mut probes = common::build("dam_break.ron", &["resolution.dx=0.0073"]);
-    assert_eq!(probes.decompose(comm()), Err(DecomposeError::Unsupported("probes")));
     let mut twice = common::build("dam_break.ron", &["resolution.dx=0.0073", "probes=[]"]);
     twice.decompose(comm()).unwrap();
     assert_eq!(twice.decompose(comm()), Err(DecomposeError::TooLate("it is decomposed already")));
@@ -244,4 +242,157 @@ fn a_decomposed_run_writes_the_frames_of_one_process_byte_for_byte() {
     assert_eq!(ea.lines().count(), eb.lines().count(), "energy.csv rows");
     eprintln!("{compared} frame files identical; energy.csv identical: {}", ea == eb);
     std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+/// Rank 0's probe rows of `build()` stepped `steps` times with the probes sampled every
+/// `every` s, on `ranks` thread ranks (0: one process); every rank's rows are checked to be
+/// rank 0's. Also the axis the slabs cut across (None in one process).
+fn probe_rows(
+    build: impl Fn() -> Simulation<DVec2> + Sync,
+    ranks: usize,
+    steps: u64,
+    every: f64,
+) -> (Vec<Vec<f64>>, Option<usize>) {
+    let one = |comm: Option<ThreadComm>| {
+        let mut sim = build();
+        if let Some(c) = comm {
+            sim.decompose(Comm(Arc::new(c))).unwrap();
+        }
+        sim.record_probes(every);
+        common::with_threads(1, || (0..steps).for_each(|_| sim.step().unwrap_or_else(|e| panic!("{e}"))));
+        (sim.probe_history().to_vec(), sim.world.get_resource::<Halo<DVec2>>().map(|h| h.slabs.axis))
+    };
+    if ranks == 0 {
+        return one(None);
+    }
+    let all: Vec<(Vec<Vec<f64>>, Option<usize>)> = std::thread::scope(|s| {
+        let hs: Vec<_> = ThreadComm::group(ranks).into_iter().map(|c| s.spawn(|| one(Some(c)))).collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let bits = |rows: &Vec<Vec<f64>>| -> Vec<Vec<u64>> {
+        rows.iter().map(|r| r.iter().map(|v| v.to_bits()).collect()).collect()
+    };
+    for (rows, _) in &all[1..] {
+        assert_eq!(bits(rows), bits(&all[0].0), "every rank gets rank 0's probe rows");
+    }
+    all.into_iter().next().unwrap()
+}
+
+/// Compares probe rows column by column: the columns in `sums` (sums over particles, added
+/// rank by rank) within `tol` of the column's largest magnitude, every other column bit for
+/// bit. Returns the largest relative difference of the sums.
+fn same_probes(name: &str, one: &[Vec<f64>], split: &[Vec<f64>], sums: &[usize], tol: f64) -> f64 {
+    assert_eq!(one.len(), split.len(), "{name}: probe rows");
+    assert!(one.len() > 5, "{name}: rows sampled");
+    let mut worst: f64 = 0.0;
+    for c in 0..one[0].len() {
+        let scale = one.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+        for (k, (a, b)) in one.iter().zip(split).enumerate() {
+            if sums.contains(&c) {
+                let rel = if scale > 0.0 { (a[c] - b[c]).abs() / scale } else { (a[c] - b[c]).abs() };
+                assert!(
+                    rel <= tol,
+                    "{name}: row {k}, column {c}: {} against {} ({rel:e} of the column)",
+                    b[c],
+                    a[c]
+                );
+                worst = worst.max(rel);
+            } else {
+                assert_eq!(
+                    a[c].to_bits(),
+                    b[c].to_bits(),
+                    "{name}: row {k}, column {c}: {} against {}",
+                    b[c],
+                    a[c]
+                );
+            }
+        }
+    }
+    eprintln!(
+        "{name}: {} rows of {} columns; sums within {worst:.2e} of their column, the rest bit for bit",
+        one.len(),
+        one[0].len()
+    );
+    worst
+}
+
+const DAM_BREAK_PROBES: &str = "probes: [
+    Front(name: \"front\", origin: 0.0),
+    WaterLevel(name: \"h_kernel\", x: 0.073),
+    WaterLevel(name: \"h_top\", x: 0.2, method: Top),
+    WaterLevel(name: \"h_wire\", x: 0.3, method: Immersed(from: 0.0)),
+    Pressure(name: \"p_left\", at: (0.05, 0.02)),
+    Pressure(name: \"p_right\", at: (0.45, 0.01)),
+    Velocity(name: \"u\", at: (0.2, 0.01)),
+    WallForce(name: \"tank\", wall: \"tank\"),
+    MaxSpeed(name: \"vmax\"),
+    PhaseEnergy(name: \"energy\"),
+],";
+
+/// Probes read the same values on several ranks: values at a point and along a gauge line
+/// are evaluated by the rank that owns the point (its cache holds every particle within a
+/// support of it, in one process's order), extremes over every rank, sums rank by rank.
+#[test]
+fn probes_on_two_and_three_thread_ranks_read_the_values_of_one_process() {
+    let build = || {
+        let s = common::load_with_probes("dam_break.ron", DAM_BREAK_PROBES, &["resolution.dx=0.0073"]);
+        terrasph::engine::from_scenario::scene_from_scenario(&s).unwrap().build().unwrap()
+    };
+    let (one, _) = probe_rows(build, 0, 2500, 0.005);
+    // columns: t, front, 3 levels, 2 pressures, u (2), tank (2), vmax (2), energy (5)
+    assert_eq!(one[0].len(), 18);
+    let sums = [9, 10, 13, 14, 15, 16, 17];
+    for ranks in [2, 3] {
+        let (split, axis) = probe_rows(build, ranks, 2500, 0.005);
+        assert_eq!(axis, Some(0), "the tank is cut across x");
+        same_probes(&format!("dam break probes, {ranks} ranks"), &one, &split, &sums, 1e-12);
+    }
+    let last = one.last().unwrap();
+    assert!(last[1] > 0.5, "the surge reached the far wall: {last:?}");
+    assert!(
+        [2, 3, 4, 5, 6, 7].iter().all(|&c| last[c] > 0.0),
+        "the gauges and pressures read water: {last:?}"
+    );
+}
+
+/// A tall scene is cut across the vertical, so a gauge line crosses the cut: each of its
+/// samples comes from the rank owning it; a crater probe's surface (a maximum by column) is
+/// one process's, its masses sums.
+#[test]
+fn gauge_lines_across_the_cut_and_crater_probes_read_the_values_of_one_process() {
+    let probes = "probes=[WaterLevel(name: \"h_kernel\", x: 0.025), \
+        WaterLevel(name: \"h_wire\", x: 0.01, method: Immersed(from: 0.0)), \
+        Pressure(name: \"p_low\", at: (0.025, 0.02)), Pressure(name: \"p_high\", at: (0.025, 0.08)), \
+        Crater(name: \"crater\", x: 0.025, half_width: 0.02)]";
+    let build = || common::build("saturated_column.ron", &[probes]);
+    let (one, _) = probe_rows(build, 0, 200, 0.0005);
+    let (split, axis) = probe_rows(build, 2, 200, 0.0005);
+    assert_eq!(axis, Some(1), "the column is cut across the vertical, and so are the gauge lines");
+    // t, 2 levels, 2 pressures, crater depth, width, eroded, lifted
+    same_probes("saturated column probes, 2 ranks", &one, &split, &[7, 8], 1e-12);
+    let last = one.last().unwrap();
+    assert!(
+        (last[1] - 0.1).abs() < 0.01 && (last[2] - 0.1).abs() < 0.01,
+        "the levels read the surface: {last:?}"
+    );
+}
+
+/// The soil of a collapsing column flows across the cut: the crater probe over its corner
+/// reads one process's depth and width.
+#[test]
+fn a_crater_probe_on_a_collapsing_column_reads_the_values_of_one_process() {
+    let build = || {
+        common::build(
+            "column_collapse.ron",
+            &[
+                "resolution.dx=0.01",
+                "probes=[Crater(name: \"c\", x: 0.18, half_width: 0.05), MaxSpeed(name: \"v\")]",
+            ],
+        )
+    };
+    let (one, _) = probe_rows(build, 0, 2000, 0.01);
+    let (split, _) = probe_rows(build, 2, 2000, 0.01);
+    same_probes("column collapse crater, 2 ranks", &one, &split, &[3, 4], 1e-12);
+    let last = one.last().unwrap();
+    assert!(last[1] > 0.02 && last[3] > 0.0, "the corner of the column slid away: {last:?}");
 }

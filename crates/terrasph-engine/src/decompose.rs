@@ -59,9 +59,6 @@ impl<V: Vector> Simulation<V> {
         if self.world.query::<&crate::physics::walls::MovingWall<V>>().iter(&self.world).next().is_some() {
             return Err(DecomposeError::Unsupported("moving walls"));
         }
-        if !self.world.resource::<crate::services::probes::ProbeSet<V>>().probes.is_empty() {
-            return Err(DecomposeError::Unsupported("probes"));
-        }
         if self
             .world
             .get_resource::<crate::services::checkpoint_fields::CheckpointFields>()

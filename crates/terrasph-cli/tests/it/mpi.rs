@@ -1,5 +1,7 @@
 //! `mpirun -n 2 terrasph run …` (the `mpi` feature, the MPI issue): two ranks write the
-//! frames of one process byte for byte (water and walls in 2D and 3D, dry and saturated soil), and what ranks cannot do yet is refused. Needs Open
+//! frames of one process byte for byte (water and walls in 2D and 3D, dry and saturated
+//! soil) and its probe series (bit for bit but the sums over particles), and what ranks
+//! cannot do yet is refused. Needs Open
 //! MPI (`.ci/run` installs it; README, "Runs over MPI"); without the feature only the refusal
 //! of a launch under MPI is tested.
 
@@ -54,8 +56,40 @@ fn same_frames(a: &Path, b: &Path) -> usize {
     n
 }
 
+/// `probes.csv` of `a` and `b`: the same header and rows, every column bit for bit but the
+/// columns named in `sums` (sums over particles, added rank by rank), within 1e-12 of the
+/// column's largest magnitude; how many rows.
 #[cfg(feature = "mpi")]
-fn one_and_two_ranks(tag: &str, args: &[String]) -> usize {
+fn same_probes(a: &Path, b: &Path, sums: &[&str]) -> usize {
+    let read = |d: &Path| std::fs::read_to_string(d.join("probes.csv")).unwrap();
+    let (x, y) = (read(a), read(b));
+    let (mut xl, mut yl) =
+        (x.lines().filter(|l| !l.starts_with('#')), y.lines().filter(|l| !l.starts_with('#')));
+    let header = xl.next().unwrap();
+    assert_eq!(yl.next(), Some(header), "probes.csv header");
+    let cols: Vec<&str> = header.split(',').collect();
+    let rows = |l: &mut dyn Iterator<Item = &str>| -> Vec<Vec<f64>> {
+        l.map(|r| r.split(',').map(|v| v.parse().unwrap()).collect()).collect()
+    };
+    let (rx, ry) = (rows(&mut xl), rows(&mut yl));
+    assert_eq!(rx.len(), ry.len(), "probes.csv rows");
+    for (c, name) in cols.iter().enumerate() {
+        let scale = rx.iter().map(|r: &Vec<f64>| r[c].abs()).fold(0.0, f64::max);
+        for (r1, r2) in rx.iter().zip(&ry) {
+            if sums.contains(name) {
+                assert!((r1[c] - r2[c]).abs() <= 1e-12 * scale, "{name}: {} against {}", r2[c], r1[c]);
+            } else {
+                assert_eq!(r1[c].to_bits(), r2[c].to_bits(), "{name}: {} against {}", r2[c], r1[c]);
+            }
+        }
+    }
+    rx.len()
+}
+
+/// Runs `args` in one process and on two ranks; returns how many frame files are the same.
+/// With `sums` (the probes' sum columns) the probe series must agree too.
+#[cfg(feature = "mpi")]
+fn one_and_two_ranks(tag: &str, args: &[String], sums: Option<&[&str]>) -> usize {
     let dir = temp_dir(tag);
     let (one, two) = (dir.join("one"), dir.join("two"));
     let with_out = |d: &Path| {
@@ -67,6 +101,9 @@ fn one_and_two_ranks(tag: &str, args: &[String]) -> usize {
     assert_exit(&terrasph(with_out(&one)), 0);
     assert_exit(&mpirun(2, &with_out(&two)), 0);
     let n = same_frames(&one, &two);
+    if let Some(sums) = sums {
+        assert!(same_probes(&one, &two, sums) > 10, "probe rows compared");
+    }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(two.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["ranks"], 2);
@@ -82,23 +119,22 @@ fn one_and_two_ranks(tag: &str, args: &[String]) -> usize {
 
 #[cfg(feature = "mpi")]
 #[test]
-fn two_ranks_write_the_dam_breaks_frames_of_one_process_byte_for_byte() {
-    let d2 = scene("dam_break.ron", &["resolution.dx=0.0073", "probes=[]", "time.end=0.1"]);
-    assert_eq!(one_and_two_ranks("mpi-2d", &d2), 22, "frames 0 to 10, CSV and VTU");
-    let d3 = scene(
-        "dam_break_3d.ron",
-        &["resolution.dx=0.04", "probes=[]", "time.end=0.05", "output.every=0.025"],
-    );
-    assert_eq!(one_and_two_ranks("mpi-3d", &d3), 6, "frames 0 to 2, CSV and VTU");
+fn two_ranks_write_the_dam_breaks_frames_and_probes_of_one_process() {
+    let d2 = scene("dam_break.ron", &["resolution.dx=0.0073", "time.end=0.1"]);
+    let sums: &[&str] = &["tank_fx", "tank_fy"];
+    assert_eq!(one_and_two_ranks("mpi-2d", &d2, Some(sums)), 22, "frames 0 to 10, CSV and VTU");
+    let d3 = scene("dam_break_3d.ron", &["resolution.dx=0.04", "time.end=0.05", "output.every=0.025"]);
+    let sums: &[&str] = &["tank_fx", "tank_fy", "tank_fz"];
+    assert_eq!(one_and_two_ranks("mpi-3d", &d3, Some(sums)), 6, "frames 0 to 2, CSV and VTU");
 }
 
 #[cfg(feature = "mpi")]
 #[test]
 fn two_ranks_write_the_frames_of_dry_and_saturated_soil_of_one_process_byte_for_byte() {
     let soil = scene("column_collapse.ron", &["resolution.dx=0.01", "time.end=0.1", "output.every=0.025"]);
-    assert_eq!(one_and_two_ranks("mpi-soil", &soil), 10, "frames 0 to 4, CSV and VTU");
+    assert_eq!(one_and_two_ranks("mpi-soil", &soil, None), 10, "frames 0 to 4, CSV and VTU");
     let saturated = scene("saturated_column.ron", &["time.end=0.1", "output.every=0.05"]);
-    assert_eq!(one_and_two_ranks("mpi-saturated", &saturated), 6, "frames 0 to 2, CSV and VTU");
+    assert_eq!(one_and_two_ranks("mpi-saturated", &saturated, None), 6, "frames 0 to 2, CSV and VTU");
 }
 
 #[cfg(feature = "mpi")]
@@ -118,7 +154,7 @@ fn what_two_ranks_cannot_do_yet_is_refused_with_exit_2() {
         "{}",
         stderr(&jet)
     );
-    let mut ck = scene("dam_break.ron", &["resolution.dx=0.0073", "probes=[]"]);
+    let mut ck = scene("dam_break.ron", &["resolution.dx=0.0073"]);
     ck.extend(["--checkpoint-every".into(), "0.01".into()]);
     let ck = run(ck);
     assert_exit(&ck, 2);

@@ -91,6 +91,8 @@ pub struct InitialSoil {
     highest: f64,
     /// Initial soil mass \[kg, kg/m in 2D\].
     mass: f64,
+    /// Whether the soil is 3D (columns dx × dx).
+    three_d: bool,
 }
 
 impl InitialSoil {
@@ -106,7 +108,7 @@ impl InitialSoil {
             bottom = bottom.min(p.get(1) - 0.5 * dx);
         }
         let highest = top.values().copied().fold(f64::NEG_INFINITY, f64::max);
-        InitialSoil { x_c, z_c, dx, top, bottom, highest, mass }
+        InitialSoil { x_c, z_c, dx, top, bottom, highest, mass, three_d: V::DIM == 3 }
     }
 }
 
@@ -133,85 +135,169 @@ pub fn measure_crater_from<V: Vector>(
     initial: &InitialSoil,
     half_width: f64,
 ) -> CraterMeasure {
-    let three_d = V::DIM == 3;
-    let (x, y, z) = (|p: V| p.get(0), |p: V| p.get(1), |p: V| if three_d { p.get(2) } else { 0.0 });
-    let (x_c, z_c, dx) = (initial.x_c, initial.z_c, initial.dx);
-    let (s0, bottom, highest) = (&initial.top, initial.bottom, initial.highest);
-    // The band's columns: |i| ≤ w/dx in 2D; i² + k² ≤ (w/dx)² in 3D (the disc of radius w).
-    let k_max = (half_width / dx + 1e-9).floor() as i64;
-    let r2 = (half_width / dx + 1e-9).powi(2);
-    let in_band = |(i, k): Column| i.abs() <= k_max && (!three_d || (i * i + k * k) as f64 <= r2);
-    let band_columns: Vec<Column> = if three_d {
-        (-k_max..=k_max).flat_map(|k| (-k_max..=k_max).map(move |i| (i, k))).filter(|&c| in_band(c)).collect()
-    } else {
-        (-k_max..=k_max).map(|i| (i, 0)).collect()
-    };
-    // Bed particles in the band: a hash of the soil near it, cells 1.5 dx wide.
-    let reach = 1.5 * dx;
-    let band = (k_max as f64 + 0.5) * dx;
-    let cell = |p: V| {
-        let c = |v: f64| (v / reach).floor() as i64;
-        (c(x(p)), c(y(p)), c(z(p)))
-    };
-    let mut cells: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
-    for (i, p) in soil.iter().enumerate() {
-        if (x(p.x) - x_c).abs() <= band + reach && (!three_d || (z(p.x) - z_c).abs() <= band + reach) {
-            cells.entry(cell(p.x)).or_default().push(i);
+    CraterPart::of(soil, |_| true, initial, half_width).finish(initial, half_width)
+}
+
+/// What the soil particles `counted` contribute to a [`measure_crater_from`]: in a
+/// decomposed run each rank counts the particles it owns (its ghosts of the others' only
+/// make up the neighbours of the bed rule), and the parts of all ranks are [merged](
+/// CraterPart::merge) before they are [finished](CraterPart::finish). Surfaces combine by
+/// their maximum, so depth and width are those of one process bit for bit; the masses are
+/// sums, added rank by rank.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CraterPart {
+    /// The highest counted bed particle + dx/2 by column of the band \[m\].
+    pub surface: HashMap<(i64, i64), f64>,
+    /// Counted soil mass \[kg, kg/m in 2D\].
+    pub present: f64,
+    /// Counted soil mass displaced by more than [`ERODED_DISPLACEMENT_DX`] dx \[kg/m\].
+    pub displaced: f64,
+    /// Counted soil mass above the initial surface of its column \[kg/m\].
+    pub lifted: f64,
+}
+
+impl CraterPart {
+    /// The part of the particles `counted(i)` of `soil`; every other point of `soil` serves
+    /// only as a neighbour in the bed rule.
+    pub fn of<V: Vector>(
+        soil: &[SoilPoint<V>],
+        counted: impl Fn(usize) -> bool,
+        initial: &InitialSoil,
+        half_width: f64,
+    ) -> CraterPart {
+        let three_d = V::DIM == 3;
+        let (x, y, z) = (|p: V| p.get(0), |p: V| p.get(1), |p: V| if three_d { p.get(2) } else { 0.0 });
+        let (x_c, z_c, dx) = (initial.x_c, initial.z_c, initial.dx);
+        let (k_max, r2) = band(half_width, dx);
+        let in_band = |(i, k): Column| i.abs() <= k_max && (!three_d || (i * i + k * k) as f64 <= r2);
+        // Bed particles in the band: a hash of the soil near it, cells 1.5 dx wide.
+        let reach = 1.5 * dx;
+        let band = (k_max as f64 + 0.5) * dx;
+        let cell = |p: V| {
+            let c = |v: f64| (v / reach).floor() as i64;
+            (c(x(p)), c(y(p)), c(z(p)))
+        };
+        let mut cells: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+        for (i, p) in soil.iter().enumerate() {
+            if (x(p.x) - x_c).abs() <= band + reach && (!three_d || (z(p.x) - z_c).abs() <= band + reach) {
+                cells.entry(cell(p.x)).or_default().push(i);
+            }
         }
-    }
-    let across = if three_d { 1 } else { 0 };
-    let is_bed = |i: usize| {
-        let (cx, cy, cz) = cell(soil[i].x);
-        let mut n = 0;
-        for gx in cx - 1..=cx + 1 {
-            for gy in cy - 1..=cy + 1 {
-                for gz in cz - across..=cz + across {
-                    for &j in cells.get(&(gx, gy, gz)).map_or(&[][..], |v| v.as_slice()) {
-                        if j != i && (soil[j].x - soil[i].x).length_squared() <= reach * reach {
-                            n += 1;
+        let across = if three_d { 1 } else { 0 };
+        let is_bed = |i: usize| {
+            let (cx, cy, cz) = cell(soil[i].x);
+            let mut n = 0;
+            for gx in cx - 1..=cx + 1 {
+                for gy in cy - 1..=cy + 1 {
+                    for gz in cz - across..=cz + across {
+                        for &j in cells.get(&(gx, gy, gz)).map_or(&[][..], |v| v.as_slice()) {
+                            if j != i && (soil[j].x - soil[i].x).length_squared() <= reach * reach {
+                                n += 1;
+                            }
                         }
                     }
                 }
             }
+            n >= BED_NEIGHBOURS
+        };
+        let col = |p: V| column(p, x_c, z_c, dx);
+        let mut part = CraterPart::default();
+        for (i, p) in soil.iter().enumerate() {
+            let k = col(p.x);
+            if counted(i) && in_band(k) && is_bed(i) {
+                let top = part.surface.entry(k).or_insert(f64::NEG_INFINITY);
+                *top = top.max(y(p.x) + 0.5 * dx);
+            }
         }
-        n >= BED_NEIGHBOURS
-    };
-    let col = |p: V| column(p, x_c, z_c, dx);
-    let mut surface: HashMap<Column, f64> = HashMap::new();
-    for (i, p) in soil.iter().enumerate() {
-        let k = col(p.x);
-        if in_band(k) && is_bed(i) {
-            let top = surface.entry(k).or_insert(f64::NEG_INFINITY);
-            *top = top.max(y(p.x) + 0.5 * dx);
+        let counted_soil = || soil.iter().enumerate().filter(|&(i, _)| counted(i)).map(|(_, p)| p);
+        part.present = counted_soil().map(|p| p.mass).sum();
+        for p in counted_soil() {
+            if (p.x - p.x0).length() > ERODED_DISPLACEMENT_DX * dx {
+                part.displaced += p.mass;
+            }
+            let initial = initial.top.get(&col(p.x)).copied().unwrap_or(initial.highest);
+            if y(p.x) > initial {
+                part.lifted += p.mass;
+            }
+        }
+        part
+    }
+
+    /// Adds `other`'s particles to this part's (surfaces by their maximum, masses summed).
+    pub fn merge(&mut self, other: &CraterPart) {
+        for (&k, &top) in &other.surface {
+            let s = self.surface.entry(k).or_insert(f64::NEG_INFINITY);
+            *s = s.max(top);
+        }
+        self.present += other.present;
+        self.displaced += other.displaced;
+        self.lifted += other.lifted;
+    }
+
+    /// The measure, from the part of every soil particle of the scene (definitions in the
+    /// module doc).
+    pub fn finish(&self, initial: &InitialSoil, half_width: f64) -> CraterMeasure {
+        let dx = initial.dx;
+        let (k_max, r2) = band(half_width, dx);
+        // The band's columns: |i| ≤ w/dx in 2D; i² + k² ≤ (w/dx)² in 3D (the disc of radius w).
+        let three_d = initial.three_d;
+        let band_columns: Vec<Column> = if three_d {
+            (-k_max..=k_max)
+                .flat_map(|k| (-k_max..=k_max).map(move |i| (i, k)))
+                .filter(|&(i, k)| (i * i + k * k) as f64 <= r2)
+                .collect()
+        } else {
+            (-k_max..=k_max).map(|i| (i, 0)).collect()
+        };
+        // depth: the largest lowering; width: the extent along x of the columns lowered by more
+        // than the threshold
+        let (mut depth, mut first, mut last) = (f64::NEG_INFINITY, i64::MAX, i64::MIN);
+        for k in band_columns {
+            let Some(&s0) = initial.top.get(&k) else { continue };
+            let now = self.surface.get(&k).copied().unwrap_or(initial.bottom);
+            let lowering = s0 - now;
+            depth = depth.max(lowering);
+            if lowering > CRATER_THRESHOLD_DX * dx {
+                first = first.min(k.0);
+                last = last.max(k.0);
+            }
+        }
+        let width = if first <= last { (last - first + 1) as f64 * dx } else { 0.0 };
+        // soil no longer in the scene (removed by an outlet) was eroded too
+        let eroded = (initial.mass - self.present).max(0.0) + self.displaced;
+        CraterMeasure {
+            depth: if depth.is_finite() { depth } else { f64::NAN },
+            width,
+            eroded,
+            lifted: self.lifted,
         }
     }
-    // depth: the largest lowering; width: the extent along x of the columns lowered by more
-    // than the threshold
-    let (mut depth, mut first, mut last) = (f64::NEG_INFINITY, i64::MAX, i64::MIN);
-    for k in band_columns {
-        let Some(&initial) = s0.get(&k) else { continue };
-        let now = surface.get(&k).copied().unwrap_or(bottom);
-        let lowering = initial - now;
-        depth = depth.max(lowering);
-        if lowering > CRATER_THRESHOLD_DX * dx {
-            first = first.min(k.0);
-            last = last.max(k.0);
+
+    /// The part as numbers, for the exchange between ranks: present, displaced, lifted, then
+    /// (i, k, surface) by column.
+    pub fn to_words(&self) -> Vec<f64> {
+        let mut w = vec![self.present, self.displaced, self.lifted];
+        for (&(i, k), &top) in &self.surface {
+            w.extend([i as f64, k as f64, top]);
         }
+        w
     }
-    let width = if first <= last { (last - first + 1) as f64 * dx } else { 0.0 };
-    // soil no longer in the scene (removed by an outlet) was eroded too
-    let present: f64 = soil.iter().map(|p| p.mass).sum();
-    let (mut eroded, mut lifted) = ((initial.mass - present).max(0.0), 0.0);
-    for p in soil {
-        if (p.x - p.x0).length() > ERODED_DISPLACEMENT_DX * dx {
-            eroded += p.mass;
-        }
-        let initial = s0.get(&col(p.x)).copied().unwrap_or(highest);
-        if y(p.x) > initial {
-            lifted += p.mass;
-        }
+
+    /// The part [`CraterPart::to_words`] wrote.
+    pub fn from_words(w: &[f64]) -> CraterPart {
+        let surface = w
+            .get(3..)
+            .unwrap_or_default()
+            .chunks_exact(3)
+            .map(|c| ((c[0] as i64, c[1] as i64), c[2]))
+            .collect();
+        CraterPart { surface, present: w[0], displaced: w[1], lifted: w[2] }
     }
-    CraterMeasure { depth: if depth.is_finite() { depth } else { f64::NAN }, width, eroded, lifted }
+}
+
+/// The band's reach in columns, ⌊w/dx⌋, and (w/dx)² for the disc of 3D.
+fn band(half_width: f64, dx: f64) -> (i64, f64) {
+    ((half_width / dx + 1e-9).floor() as i64, (half_width / dx + 1e-9).powi(2))
 }
 
 /// Kinetic energy Σ ½ m |v|² and potential energy −Σ m g·(x − x₀) of a set of particles

@@ -5,9 +5,11 @@
 //! failure stops the run with the error; frames already written stay intact.
 
 use crate::ground::cache::ParticleCache;
+use crate::ground::comm::Comm;
 use crate::ground::components::*;
 use crate::ground::config::{FailureKind, RunFailure, RunStatus, SimClock};
 use crate::ground::materials::MaterialRegistry;
+use crate::services::halo::Halo;
 use crate::services::probes::{Probe, ProbeContext, ProbeSet};
 use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
@@ -183,9 +185,7 @@ pub fn sample_probes_now<V: Vector>(world: &mut World) {
                 .map(|&e| world.get::<InitialPosition<V>>(e).map_or(V::ZERO, |x| x.0))
                 .collect();
         }
-        for (k, p) in probes.probes.iter().enumerate() {
-            row.extend(p.sample(k, cache, probes, &ctx));
-        }
+        row.extend(sample_over_ranks(world, cache, probes, &ctx));
     }
     let mut state = world.resource_mut::<OutputState>();
     if let Some(csv) = state.probes_csv.as_mut()
@@ -200,6 +200,67 @@ pub fn sample_probes_now<V: Vector>(world: &mut World) {
         state.probe_history.push(row.clone());
     }
     state.last_probe_row = row;
+}
+
+/// Every probe's columns, from this rank's [`Probe::part`]s and, in a decomposed run, the
+/// other ranks' (two collective calls: the line gauges' ranges, then the parts; every rank
+/// gets the whole row).
+fn sample_over_ranks<V: Vector>(
+    world: &World,
+    cache: &ParticleCache<V>,
+    probes: &ProbeSet<V>,
+    ctx: &ProbeContext<V>,
+) -> Vec<f64> {
+    let comm = world.get_resource::<Comm>();
+    let slabs = world.get_resource::<Halo<V>>().map(|h| &h.slabs);
+    let rank = comm.map_or(0, Comm::rank);
+    let owner = |x: V| slabs.map_or(0, |s| s.owner(cache.grid.wrap(x).get(s.axis)));
+    let set = &probes.probes;
+    let mut ranges: Vec<(f64, f64)> =
+        set.iter().map(|p| p.line_range(cache, probes).unwrap_or_default()).collect();
+    if let Some(comm) = comm
+        && set.iter().any(|p| p.line_range(cache, probes).is_some())
+    {
+        let flat: Vec<f64> = ranges.iter().flat_map(|r| [r.0, r.1]).collect();
+        for other in comm.gather_f64(&flat) {
+            for (r, o) in ranges.iter_mut().zip(other.chunks_exact(2)) {
+                *r = (r.0.min(o[0]), r.1.max(o[1]));
+            }
+        }
+    }
+    let parts: Vec<Vec<f64>> = set
+        .iter()
+        .enumerate()
+        .map(|(k, p)| p.part(k, cache, probes, ctx, &|x| owner(x) == rank, ranges[k]))
+        .collect();
+    let by_rank: Vec<Vec<Vec<f64>>> = match comm {
+        None => vec![parts],
+        Some(comm) => {
+            // each rank's parts as one message: the lengths, then the values
+            let mut flat: Vec<f64> = parts.iter().map(|p| p.len() as f64).collect();
+            parts.iter().for_each(|p| flat.extend(p));
+            comm.gather_f64(&flat)
+                .iter()
+                .map(|words| {
+                    let mut at = set.len();
+                    words[..set.len()]
+                        .iter()
+                        .map(|&n| {
+                            let part = words[at..at + n as usize].to_vec();
+                            at += n as usize;
+                            part
+                        })
+                        .collect()
+                })
+                .collect()
+        }
+    };
+    let mut row = Vec::new();
+    for (k, p) in set.iter().enumerate() {
+        let parts: Vec<Vec<f64>> = by_rank.iter().map(|r| r[k].clone()).collect();
+        row.extend(p.finish(k, probes, ctx, &parts, &owner, ranges[k]));
+    }
+    row
 }
 
 /// The columns of `probes.csv`: `t` then each probe's own.

@@ -7,9 +7,7 @@
 use crate::ground::cache::ParticleCache;
 use crate::ground::kernel::with_kernel;
 use crate::ground::wall_segment::RepulsiveSegment;
-use crate::services::crater::{
-    InitialSoil, SoilPoint, kinetic_and_potential, measure_crater, measure_crater_from,
-};
+use crate::services::crater::{CraterPart, InitialSoil, SoilPoint, kinetic_and_potential};
 use bevy_ecs::prelude::*;
 use terrasph_core::{Kernel, KernelKind, Vector};
 
@@ -129,7 +127,8 @@ pub struct ProbeSet<V: Vector> {
     /// Gravity \[m/s²\] (for the potential energy).
     pub gravity: V,
     /// By probe index: the soil's initial surface under each crater probe's line, taken from
-    /// the scene's soil when the run is built (None for the other probes).
+    /// the scene's soil when the run is built (None for the other probes; a crater probe
+    /// without one reads NaN).
     pub initial_soil: Vec<Option<InitialSoil>>,
 }
 
@@ -174,8 +173,9 @@ impl<V: Vector> Probe<V> {
         matches!(self.kind, ProbeKind::Crater { .. } | ProbeKind::PhaseEnergy)
     }
 
-    /// Evaluate probe number `index` of `set` on the cache; `ctx` must hold the initial
-    /// positions when [`Probe::needs_initial_positions`].
+    /// Evaluate probe number `index` of `set` on the cache of one process; `ctx` must hold
+    /// the initial positions when [`Probe::needs_initial_positions`]. The same as
+    /// [`Probe::part`] and [`Probe::finish`] over a single rank.
     pub fn sample(
         &self,
         index: usize,
@@ -183,20 +183,63 @@ impl<V: Vector> Probe<V> {
         set: &ProbeSet<V>,
         ctx: &ProbeContext<V>,
     ) -> Vec<f64> {
-        let initial = set.initial_soil.get(index).and_then(Option::as_ref);
-        with_kernel!(set.kernel, set.h, V::DIM, |k| self.sample_with(cache, set, ctx, initial, k))
+        let range = self.line_range(cache, set).unwrap_or_default();
+        let part = self.part(index, cache, set, ctx, &|_| true, range);
+        self.finish(index, set, ctx, &[part], &|_| 0, range)
     }
 
-    fn sample_with<K: Kernel>(
+    /// For a gauge that scans its line ([`LevelGauge::Kernel`], [`LevelGauge::Immersed`]):
+    /// the lowest and highest y of the fluid particles of the cache within a support of the
+    /// line (±∞ the wrong way round when there are none), which every rank must agree on
+    /// (their minimum and maximum over the ranks) before [`Probe::part`]. None for the other
+    /// probes.
+    pub fn line_range(&self, cache: &ParticleCache<V>, set: &ProbeSet<V>) -> Option<(f64, f64)> {
+        let ProbeKind::WaterLevel { x, z, gauge: LevelGauge::Kernel | LevelGauge::Immersed { .. } } =
+            self.kind
+        else {
+            return None;
+        };
+        let fluid = |i: usize| !cache.materials[cache.mat[i] as usize].boundary;
+        Some(with_kernel!(set.kernel, set.h, V::DIM, |k| {
+            LineSum::new(cache, &fluid, k, x, z).y_range().unwrap_or((f64::INFINITY, f64::NEG_INFINITY))
+        }))
+    }
+
+    /// What this rank's cache contributes to probe number `index` of `set`, to be combined
+    /// over the ranks by [`Probe::finish`]: values at a point (and a gauge line's samples)
+    /// come from the rank that `owns` the point, whose cache holds every particle within a
+    /// support of it (its own and its ghosts, in one process's order, so the value is one
+    /// process's bit for bit); extremes (front, top gauge, largest speed) from every rank's
+    /// cache; sums (wall force, energies, the crater's masses) from the particles the rank
+    /// owns, added rank by rank in `finish`. `range` is the agreed [`Probe::line_range`]
+    /// (unused by the other probes).
+    pub fn part(
+        &self,
+        index: usize,
+        cache: &ParticleCache<V>,
+        set: &ProbeSet<V>,
+        ctx: &ProbeContext<V>,
+        owns: &dyn Fn(V) -> bool,
+        range: (f64, f64),
+    ) -> Vec<f64> {
+        let initial = set.initial_soil.get(index).and_then(Option::as_ref);
+        with_kernel!(set.kernel, set.h, V::DIM, |k| self.part_with(cache, set, ctx, initial, owns, range, k))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn part_with<K: Kernel>(
         &self,
         cache: &ParticleCache<V>,
         set: &ProbeSet<V>,
         ctx: &ProbeContext<V>,
         initial: Option<&InitialSoil>,
+        owns: &dyn Fn(V) -> bool,
+        range: (f64, f64),
         kernel: K,
     ) -> Vec<f64> {
         let phase = |i: usize| set.phase.get(cache.mat[i] as usize).copied().unwrap_or(ProbePhase::Other);
         let fluid = |i: usize| !cache.materials[cache.mat[i] as usize].boundary;
+        let owned = |i: usize| !cache.is_ghost(i);
         let support = kernel.support();
         let shepard = |at: V| {
             let (mut sw, mut sp, mut sv) = (0.0, 0.0, V::ZERO);
@@ -214,17 +257,19 @@ impl<V: Vector> Probe<V> {
             }
             if sw > 0.0 { (sp / sw, sv / sw) } else { (f64::NAN, V::splat(f64::NAN)) }
         };
+        let largest = |values: &mut dyn Iterator<Item = f64>| values.fold(f64::NEG_INFINITY, f64::max);
         match self.kind {
-            ProbeKind::Pressure(at) => vec![shepard(at).0],
-            ProbeKind::Velocity(at) => {
+            ProbeKind::Pressure(at) if owns(at) => vec![shepard(at).0],
+            ProbeKind::Velocity(at) if owns(at) => {
                 let v = shepard(at).1;
                 (0..V::DIM).map(|a| v.get(a)).collect()
             }
-            ProbeKind::WaterLevel { x, z, gauge: LevelGauge::Kernel } => {
-                vec![LineSum::new(cache, &fluid, kernel, x, z).kernel_level(set.dx)]
-            }
-            ProbeKind::WaterLevel { x, z, gauge: LevelGauge::Immersed { from } } => {
-                vec![LineSum::new(cache, &fluid, kernel, x, z).immersed_level(from, set.dx)]
+            ProbeKind::Pressure(_) | ProbeKind::Velocity(_) => Vec::new(),
+            ProbeKind::WaterLevel { x, z, gauge: LevelGauge::Kernel | LevelGauge::Immersed { .. } } => {
+                let line = LineSum::new(cache, &fluid, kernel, x, z);
+                let (heights, _) = self.line_heights(range, support, set.dx);
+                // NaN where another rank owns the sample (finish takes each from its owner)
+                heights.iter().map(|&y| if owns(line.at(y)) { line.fraction(y) } else { f64::NAN }).collect()
             }
             ProbeKind::WaterLevel { x, z, gauge: LevelGauge::Top } => {
                 let near = |i: usize| {
@@ -232,61 +277,182 @@ impl<V: Vector> Probe<V> {
                     (p.get(0) - x).abs() <= 0.5 * set.dx
                         && (V::DIM == 2 || (p.get(2) - z).abs() <= 0.5 * set.dx)
                 };
-                let top = (0..cache.len())
-                    .filter(|&i| fluid(i) && near(i))
-                    .map(|i| cache.pos[i].get(1))
-                    .fold(f64::NEG_INFINITY, f64::max);
-                vec![if top.is_finite() { top + 0.5 * set.dx } else { f64::NAN }]
+                vec![largest(
+                    &mut (0..cache.len()).filter(|&i| fluid(i) && near(i)).map(|i| cache.pos[i].get(1)),
+                )]
             }
-            ProbeKind::Front(origin) => {
-                let x = (0..cache.len())
-                    .filter(|&i| fluid(i))
-                    .map(|i| cache.pos[i].get(0))
-                    .fold(f64::NEG_INFINITY, f64::max);
-                vec![x - origin]
+            ProbeKind::Front(_) => {
+                vec![largest(&mut (0..cache.len()).filter(|&i| fluid(i)).map(|i| cache.pos[i].get(0)))]
             }
             ProbeKind::WallForce(wall) => {
                 let f = wall_force(cache, set, wall, kernel);
                 (0..V::DIM).map(|a| f.get(a)).collect()
             }
-            ProbeKind::Crater { x, z, half_width } => {
-                let soil: Vec<SoilPoint<V>> = (0..cache.len())
-                    .filter(|&i| phase(i) == ProbePhase::Soil)
-                    .map(|i| SoilPoint { x: cache.pos[i], x0: ctx.x0[i], mass: cache.mass[i] })
+            ProbeKind::Crater { half_width, .. } => {
+                let soil: Vec<usize> = (0..cache.len()).filter(|&i| phase(i) == ProbePhase::Soil).collect();
+                let points: Vec<SoilPoint<V>> = soil
+                    .iter()
+                    .map(|&i| SoilPoint { x: cache.pos[i], x0: ctx.x0[i], mass: cache.mass[i] })
                     .collect();
-                // against the stored initial soil; from the soil present when none was stored
-                let m = match initial {
-                    Some(initial) => measure_crater_from(&soil, initial, half_width),
-                    None => measure_crater(&soil, x, z, half_width, set.dx),
-                };
-                vec![m.depth, m.width, m.eroded, m.lifted]
+                // against the stored initial soil (none: NaN in finish)
+                let Some(initial) = initial else { return Vec::new() };
+                CraterPart::of(&points, |k| owned(soil[k]), initial, half_width).to_words()
             }
             ProbeKind::MaxSpeed => [ProbePhase::Water, ProbePhase::Soil]
                 .iter()
                 .map(|&ph| {
-                    let v2 = (0..cache.len())
-                        .filter(|&i| phase(i) == ph)
-                        .map(|i| cache.vel[i].length_squared())
-                        .fold(f64::NEG_INFINITY, f64::max);
-                    if v2.is_finite() { v2.sqrt() } else { f64::NAN }
+                    largest(
+                        &mut (0..cache.len())
+                            .filter(|&i| phase(i) == ph)
+                            .map(|i| cache.vel[i].length_squared()),
+                    )
                 })
                 .collect(),
             ProbeKind::PhaseEnergy => {
-                let mut row = Vec::with_capacity(5);
+                let mut row = Vec::with_capacity(4);
                 for ph in [ProbePhase::Water, ProbePhase::Soil] {
                     let (k, p) = kinetic_and_potential(
                         (0..cache.len())
-                            .filter(|&i| phase(i) == ph)
+                            .filter(|&i| owned(i) && phase(i) == ph)
                             .map(|i| (cache.mass[i], cache.pos[i], ctx.x0[i], cache.vel[i])),
                         set.gravity,
                     );
                     row.extend([k, p]);
                 }
-                row.push(ctx.brought_in);
                 row
             }
         }
     }
+
+    /// The heights at which a line gauge samples its line, given the fluid's `range` near it:
+    /// [`LevelGauge::Kernel`] from a support above the highest particle down to a support
+    /// below the lowest, dx/[`KERNEL_LEVEL_STEPS`] apart; [`LevelGauge::Immersed`] from its
+    /// foot up to a support above the highest, at most that far apart (none when no fluid
+    /// stands above the foot).
+    fn line_heights(&self, (lo, top): (f64, f64), support: f64, dx: f64) -> (Vec<f64>, f64) {
+        let mut step = dx / KERNEL_LEVEL_STEPS;
+        let mut heights = Vec::new();
+        if lo > top {
+            return (heights, step);
+        }
+        match self.kind {
+            ProbeKind::WaterLevel { gauge: LevelGauge::Kernel, .. } => {
+                let mut y = top + support - step;
+                while y >= lo - support {
+                    heights.push(y);
+                    y -= step;
+                }
+            }
+            ProbeKind::WaterLevel { gauge: LevelGauge::Immersed { from }, .. } if top > from => {
+                let end = top + support;
+                let n = ((end - from) / step).ceil() as usize;
+                step = (end - from) / n as f64;
+                heights.extend((0..=n).map(|k| from + k as f64 * step));
+            }
+            _ => {}
+        }
+        (heights, step)
+    }
+
+    /// The probe's columns from the [`Probe::part`] of every rank, in rank order; `owner`
+    /// names the rank that owns a point (in one process 0). `ctx` gives the energy brought
+    /// in, `range` the agreed [`Probe::line_range`].
+    pub fn finish(
+        &self,
+        index: usize,
+        set: &ProbeSet<V>,
+        ctx: &ProbeContext<V>,
+        parts: &[Vec<f64>],
+        owner: &dyn Fn(V) -> usize,
+        range: (f64, f64),
+    ) -> Vec<f64> {
+        let largest = |k: usize| parts.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max);
+        let sum = |k: usize| parts.iter().map(|p| p[k]).reduce(|a, b| a + b).unwrap_or(0.0);
+        let root = |v2: f64| if v2.is_finite() { v2.sqrt() } else { f64::NAN };
+        match self.kind {
+            ProbeKind::Pressure(at) | ProbeKind::Velocity(at) => parts[owner(at)].clone(),
+            ProbeKind::WaterLevel { x, z, gauge } if gauge != LevelGauge::Top => {
+                let support = with_kernel!(set.kernel, set.h, V::DIM, |k| k.support());
+                let (heights, step) = self.line_heights(range, support, set.dx);
+                let at = |y: f64| line_point::<V>(x, y, z);
+                let c: Vec<f64> = heights.iter().enumerate().map(|(s, &y)| parts[owner(at(y))][s]).collect();
+                vec![match gauge {
+                    LevelGauge::Immersed { from } => immersed_level(&c, step, from),
+                    _ => kernel_level(&heights, &c, step),
+                }]
+            }
+            ProbeKind::WaterLevel { .. } => {
+                let top = largest(0);
+                vec![if top.is_finite() { top + 0.5 * set.dx } else { f64::NAN }]
+            }
+            ProbeKind::Front(origin) => vec![largest(0) - origin],
+            ProbeKind::WallForce(_) => (0..V::DIM).map(sum).collect(),
+            ProbeKind::MaxSpeed => vec![root(largest(0)), root(largest(1))],
+            ProbeKind::PhaseEnergy => {
+                let mut row: Vec<f64> = (0..4).map(sum).collect();
+                row.push(ctx.brought_in);
+                row
+            }
+            ProbeKind::Crater { half_width, .. } => {
+                let Some(initial) = set.initial_soil.get(index).and_then(Option::as_ref) else {
+                    return vec![f64::NAN; 4];
+                };
+                let mut whole = CraterPart::from_words(&parts[0]);
+                parts[1..].iter().for_each(|p| whole.merge(&CraterPart::from_words(p)));
+                let m = whole.finish(initial, half_width);
+                vec![m.depth, m.width, m.eroded, m.lifted]
+            }
+        }
+    }
+}
+
+/// The point (x, y, z) of a vertical gauge line (z unused in 2D).
+fn line_point<V: Vector>(x: f64, y: f64, z: f64) -> V {
+    let mut at = V::ZERO;
+    at.set(0, x);
+    at.set(1, y);
+    if V::DIM == 3 {
+        at.set(2, z);
+    }
+    at
+}
+
+/// The [`LevelGauge::Kernel`] water level \[m\] from the fractions `c` at `heights`
+/// (downwards, `step` = dx/[`KERNEL_LEVEL_STEPS`] apart): the first height where c reaches
+/// [`KERNEL_LEVEL_FRACTION`], interpolated linearly with the sample above it (c = 0 above
+/// the first); NaN where c stays below it (no fluid, or a film thinner than about h).
+fn kernel_level(heights: &[f64], c: &[f64], step: f64) -> f64 {
+    let mut c_above = 0.0;
+    for (&y, &c) in heights.iter().zip(c) {
+        if c >= KERNEL_LEVEL_FRACTION {
+            return y + step * (c - KERNEL_LEVEL_FRACTION) / (c - c_above);
+        }
+        c_above = c;
+    }
+    f64::NAN
+}
+
+/// The [`LevelGauge::Immersed`] water level above the foot `from` \[m\] from the fractions
+/// `c` at heights `dy` apart upwards from the foot: `from` plus the length of the
+/// line where c ≥ [`KERNEL_LEVEL_FRACTION`], each crossing interpolated linearly; `from`
+/// when no fluid is above the foot (no heights).
+fn immersed_level(c: &[f64], dy: f64, from: f64) -> f64 {
+    if c.is_empty() {
+        return from;
+    }
+    let excess = |k: usize| c[k] - KERNEL_LEVEL_FRACTION;
+    let (mut wetted, mut below) = (0.0, excess(0));
+    for k in 1..c.len() {
+        let above = excess(k);
+        wetted += match (below >= 0.0, above >= 0.0) {
+            (true, true) => dy,
+            (false, false) => 0.0,
+            // the wet part of a crossed interval, from its wet end to the crossing
+            _ => dy * below.max(above) / (below.abs() + above.abs()),
+        };
+        below = above;
+    }
+    from + wetted
 }
 
 /// The force \[N, N/m in 2D\] the fluid exerts on wall `wall` (wall-force probe index): on
@@ -307,7 +473,7 @@ pub fn wall_force<V: Vector, K: Kernel>(
     let s2 = support * support;
     for &w in &cache.boundary {
         let w = w as usize;
-        if set.wall_of_id.get(cache.id[w] as usize).copied() != Some(wall as u16) {
+        if cache.is_ghost(w) || set.wall_of_id.get(cache.id[w] as usize).copied() != Some(wall as u16) {
             continue;
         }
         let pw = cache.p[w] / (cache.rho[w] * cache.rho[w]);
@@ -327,7 +493,7 @@ pub fn wall_force<V: Vector, K: Kernel>(
     // repulsive ghosts: reaction of the acceleration they give the particles
     for s in set.repulsive.iter().filter(|s| s.wall == wall) {
         for i in 0..cache.len() {
-            if fluid(i) {
+            if fluid(i) && !cache.is_ghost(i) {
                 f -= s.accel(cache.pos[i]) * cache.mass[i];
             }
         }
@@ -370,13 +536,7 @@ impl<'a, V: Vector, K: Kernel> LineSum<'a, V, K> {
 
     /// The point of the line at height `y` \[m\].
     fn at(&self, y: f64) -> V {
-        let mut at = V::ZERO;
-        at.set(0, self.x);
-        at.set(1, y);
-        if V::DIM == 3 {
-            at.set(2, self.z);
-        }
-        at
+        line_point(self.x, y, self.z)
     }
 
     /// c(y) \[-\].
@@ -396,53 +556,5 @@ impl<'a, V: Vector, K: Kernel> LineSum<'a, V, K> {
         let ys = self.near.iter().map(|&i| self.cache.pos[i].get(1));
         let lo = ys.clone().reduce(f64::min)?;
         Some((lo, ys.reduce(f64::max)?))
-    }
-
-    /// The [`LevelGauge::Kernel`] water level \[m\]: the highest height y where c(y) reaches
-    /// [`KERNEL_LEVEL_FRACTION`], scanning down from a support above the highest near particle
-    /// (c = 0 there) to a support below the lowest, in steps of dx/[`KERNEL_LEVEL_STEPS`], and
-    /// interpolating linearly between the two samples about the crossing; NaN where c stays
-    /// below it (no fluid, or a film thinner than about h).
-    fn kernel_level(&self, dx: f64) -> f64 {
-        let Some((lo, top)) = self.y_range() else { return f64::NAN };
-        let (support, step) = (self.kernel.support(), dx / KERNEL_LEVEL_STEPS);
-        let mut c_above = 0.0;
-        let mut y = top + support - step;
-        while y >= lo - support {
-            let c = self.fraction(y);
-            if c >= KERNEL_LEVEL_FRACTION {
-                return y + step * (c - KERNEL_LEVEL_FRACTION) / (c - c_above);
-            }
-            c_above = c;
-            y -= step;
-        }
-        f64::NAN
-    }
-
-    /// The [`LevelGauge::Immersed`] water level above the foot `from` \[m\]: `from` plus the
-    /// length of the line between `from` and a support above the highest near particle where
-    /// c ≥ [`KERNEL_LEVEL_FRACTION`], on samples at most dx/[`KERNEL_LEVEL_STEPS`] apart with
-    /// each crossing interpolated linearly; `from` when no fluid is above the foot.
-    fn immersed_level(&self, from: f64, dx: f64) -> f64 {
-        let Some((_, top)) = self.y_range() else { return from };
-        if top <= from {
-            return from;
-        }
-        let end = top + self.kernel.support();
-        let n = ((end - from) / (dx / KERNEL_LEVEL_STEPS)).ceil() as usize;
-        let dy = (end - from) / n as f64;
-        let excess = |k: usize| self.fraction(from + k as f64 * dy) - KERNEL_LEVEL_FRACTION;
-        let (mut wetted, mut below) = (0.0, excess(0));
-        for k in 1..=n {
-            let above = excess(k);
-            wetted += match (below >= 0.0, above >= 0.0) {
-                (true, true) => dy,
-                (false, false) => 0.0,
-                // the wet part of a crossed interval, from its wet end to the crossing
-                _ => dy * below.max(above) / (below.abs() + above.abs()),
-            };
-            below = above;
-        }
-        from + wetted
     }
 }
