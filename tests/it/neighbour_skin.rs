@@ -147,3 +147,33 @@ fn a_narrow_periodic_scene_gets_the_skin_it_can_hold() {
     sim.run(|_| true).unwrap();
     assert_eq!(sim.clock().step, 5);
 }
+
+/// A checkpoint taken right before a step at which the lists are rebuilt: the resumed run
+/// must rebuild there too (from the positions, not from the checkpoint's reference), and a
+/// checkpoint in the middle of a kept list must keep it.
+#[test]
+fn a_run_resumed_right_before_a_rebuild_rebuilds_as_the_straight_one() {
+    let mut straight = dam_break(0.2, 300);
+    let mut rebuilt_at = Vec::new();
+    for step in 1..=300 {
+        let before = skin_counts(&straight).0;
+        straight.step().unwrap();
+        if skin_counts(&straight).0 > before {
+            rebuilt_at.push(step);
+        }
+    }
+    let before_rebuild = rebuilt_at.iter().copied().find(|&s| s > 150).unwrap() - 1;
+    let kept = (150..300).find(|s| !rebuilt_at.contains(s) && !rebuilt_at.contains(&(s + 1))).unwrap();
+    for k in [before_rebuild, kept] {
+        let mut first = dam_break(0.2, 300);
+        (0..k).for_each(|_| first.step().unwrap());
+        let ckpt = Checkpoint::<DVec2>::from_bytes(&first.checkpoint(7).unwrap().to_bytes()).unwrap();
+        let mut resumed = dam_break(0.2, 300);
+        resumed.restore(&ckpt).unwrap();
+        resumed.run(|_| true).unwrap();
+        assert!(
+            state(&mut resumed) == state(&mut straight),
+            "resumed after step {k} (rebuilds at {rebuilt_at:?}): differs"
+        );
+    }
+}

@@ -305,7 +305,7 @@ fn sort_or_reuse<V: Vector>(cache: &mut ParticleCache<V>) -> bool {
     if skin.can_reuse(grid, order, &table.pos, &table.id) {
         return false;
     }
-    let by = skin.sort_positions(&table.pos, &table.id);
+    let by = skin.sort_positions(grid, &table.pos, &table.id);
     grid.sort(&by, &table.id, order);
     skin.record(order, &by, &table.id);
     true

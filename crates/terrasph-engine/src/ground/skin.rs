@@ -65,13 +65,26 @@ impl<V: Vector> VerletSkin<V> {
     }
 
     /// The positions to sort by at a rebuild, in table order: the checkpoint's reference
-    /// positions when one is pending and holds every id, else `pos` itself.
-    pub fn sort_positions<'a>(&mut self, pos: &'a [V], id: &[u64]) -> std::borrow::Cow<'a, [V]> {
+    /// positions when one is pending, holds every id and no particle has moved more than
+    /// `max_move` from it (then the interrupted run kept the order of that build), else `pos`
+    /// itself (the interrupted run rebuilt here too).
+    pub fn sort_positions<'a>(
+        &mut self,
+        grid: &CellGrid<V>,
+        pos: &'a [V],
+        id: &[u64],
+    ) -> std::borrow::Cow<'a, [V]> {
         let Some(pending) = self.pending.take() else { return std::borrow::Cow::Borrowed(pos) };
         let from: Option<Vec<V>> =
             id.iter().map(|i| pending.binary_search_by_key(i, |r| r.0).ok().map(|k| pending[k].1)).collect();
+        let r2 = self.max_move * self.max_move;
         match from {
-            Some(v) if v.len() == pos.len() => std::borrow::Cow::Owned(v),
+            Some(v)
+                if v.len() == pos.len()
+                    && v.iter().zip(pos).all(|(x0, x)| grid.min_image(*x - *x0).length_squared() <= r2) =>
+            {
+                std::borrow::Cow::Owned(v)
+            }
             _ => std::borrow::Cow::Borrowed(pos),
         }
     }
@@ -141,11 +154,16 @@ mod tests {
     fn a_pending_reference_is_sorted_by_once() {
         let pos = vec![DVec2::new(0.1, 0.1), DVec2::new(0.2, 0.2)];
         let id = vec![5, 3];
-        let mut skin = VerletSkin::new(0.01);
+        let g = grid();
+        let mut skin = VerletSkin::new(0.06);
         skin.pending = Some(vec![(3, DVec2::new(0.25, 0.2)), (5, DVec2::new(0.15, 0.1))]);
-        let by = skin.sort_positions(&pos, &id).into_owned();
+        let by = skin.sort_positions(&g, &pos, &id).into_owned();
         assert_eq!(by, vec![DVec2::new(0.15, 0.1), DVec2::new(0.25, 0.2)]);
         assert!(skin.pending.is_none());
-        assert_eq!(skin.sort_positions(&pos, &id).into_owned(), pos);
+        assert_eq!(skin.sort_positions(&g, &pos, &id).into_owned(), pos);
+        // a particle moved past the skin since: the interrupted run rebuilt from the positions
+        skin.max_move = 0.04;
+        skin.pending = Some(vec![(3, DVec2::new(0.25, 0.2)), (5, DVec2::new(0.15, 0.1))]);
+        assert_eq!(skin.sort_positions(&g, &pos, &id).into_owned(), pos);
     }
 }
