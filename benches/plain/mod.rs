@@ -240,7 +240,7 @@ impl PlainSim {
         c.skin.uses += 1;
         self.sorted = !c.skin.can_reuse(&c.grid, &self.order, &self.x, &self.id);
         if self.sorted {
-            let by = c.skin.sort_positions(&self.x, &self.id);
+            let by = c.skin.sort_positions(&c.grid, &self.x, &self.id);
             c.grid.sort(&by, &self.id, &mut self.order);
             c.skin.record(&self.order, &by, &self.id);
         }

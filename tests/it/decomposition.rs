@@ -5,7 +5,9 @@
 use crate::common;
 use glam::{DVec2, DVec3};
 use std::sync::Arc;
+use terrasph::engine::checkpoint::Checkpoint;
 use terrasph::engine::decompose::DecomposeError;
+use terrasph::engine::ground::cache::ParticleCache;
 use terrasph::engine::ground::comm::{Comm, ThreadComm};
 use terrasph::engine::services::halo::Halo;
 use terrasph::engine::{SceneDimension, Simulation};
@@ -395,4 +397,95 @@ fn a_crater_probe_on_a_collapsing_column_reads_the_values_of_one_process() {
     same_probes("column collapse crater, 2 ranks", &one, &split, &[3, 4], 1e-12);
     let last = one.last().unwrap();
     assert!(last[1] > 0.02 && last[3] > 0.0, "the corner of the column slid away: {last:?}");
+}
+
+/// Each rank's share of a checkpoint after `k` steps of `build()` on `ranks` thread ranks,
+/// through its bytes, in rank order, with the slabs.
+fn shares_after(
+    build: &(impl Fn() -> Simulation<DVec2> + Sync),
+    ranks: usize,
+    k: u64,
+) -> (Vec<Checkpoint<DVec2>>, terrasph::engine::services::halo::Slabs) {
+    let one = |c: ThreadComm| {
+        let mut sim = build();
+        sim.decompose(Comm(Arc::new(c))).unwrap();
+        common::with_threads(1, || (0..k).for_each(|_| sim.step().unwrap()));
+        let share = Checkpoint::<DVec2>::from_bytes(&sim.checkpoint(7).unwrap().to_bytes()).unwrap();
+        (share, sim.world.resource::<Halo<DVec2>>().slabs.clone())
+    };
+    let all: Vec<_> = std::thread::scope(|s| {
+        let hs: Vec<_> = ThreadComm::group(ranks).into_iter().map(|c| s.spawn(move || one(c))).collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let slabs = all[0].1.clone();
+    (all.into_iter().map(|a| a.0).collect(), slabs)
+}
+
+/// `build()` restored from `ckpt` and stepped to `total` on `ranks` thread ranks (0: one
+/// process), cut into `slabs` when given; every particle's state bits.
+fn resumed_bits(
+    build: &(impl Fn() -> Simulation<DVec2> + Sync),
+    ckpt: &Checkpoint<DVec2>,
+    ranks: usize,
+    slabs: Option<terrasph::engine::services::halo::Slabs>,
+    total: u64,
+) -> Vec<(u64, Vec<u64>)> {
+    let one = |c: Option<ThreadComm>| {
+        let mut sim = build();
+        sim.restore(ckpt).unwrap();
+        if let Some(c) = c {
+            sim.decompose_into(Comm(Arc::new(c)), slabs.clone()).unwrap();
+        }
+        common::with_threads(1, || (ckpt.clock.step..total).for_each(|_| sim.step().unwrap()));
+        bits(&mut sim)
+    };
+    if ranks == 0 {
+        return one(None);
+    }
+    let all: Vec<_> = std::thread::scope(|s| {
+        let hs: Vec<_> = ThreadComm::group(ranks).into_iter().map(|c| s.spawn(|| one(Some(c)))).collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    all.into_iter().next().unwrap()
+}
+
+/// A checkpoint of two ranks (each its share, merged) resumes bit for bit in one process,
+/// on two ranks with the same slabs and on three: taken right before a list rebuild and in
+/// the middle of a kept list (the resumed ranks cut where the particles stood at the last
+/// rebuild, and keep the ghosts of then).
+#[test]
+fn a_checkpoint_of_two_ranks_resumes_bit_for_bit_on_one_two_and_three() {
+    let build = dam_break(&[]);
+    let total = 400;
+    let mut straight = build();
+    let mut rebuilt_at = Vec::new();
+    common::with_threads(1, || {
+        for step in 1..=total {
+            let before = straight.world.resource::<ParticleCache<DVec2>>().skin.rebuilds;
+            straight.step().unwrap();
+            if straight.world.resource::<ParticleCache<DVec2>>().skin.rebuilds > before {
+                rebuilt_at.push(step);
+            }
+        }
+    });
+    let expected = bits(&mut straight);
+    let before_rebuild = rebuilt_at.iter().copied().find(|&s| s > 150).unwrap() - 1;
+    let kept = (150..total).find(|s| !rebuilt_at.contains(s) && !rebuilt_at.contains(&(s + 1))).unwrap();
+    for k in [before_rebuild, kept] {
+        let (shares, slabs) = shares_after(&build, 2, k);
+        assert!(shares.iter().all(|s| !s.particles.is_empty() && s.neighbour_reference.is_some()));
+        let merged = Checkpoint::merge(shares).unwrap();
+        assert_eq!(merged.particles.len(), expected.len(), "the shares hold every particle once");
+        for (ranks, cut) in [(0, None), (2, Some(slabs.clone())), (3, None)] {
+            let got = resumed_bits(&build, &merged, ranks, cut, total);
+            let differ = got.iter().zip(&expected).filter(|(a, b)| a != b).count();
+            assert_eq!(
+                differ, 0,
+                "checkpoint after step {k} (rebuilds at {rebuilt_at:?}) resumed on {ranks} ranks"
+            );
+        }
+        eprintln!(
+            "checkpoint of 2 ranks after step {k}: resumed in one process, on 2 and 3 ranks, bit-identical at step {total}"
+        );
+    }
 }

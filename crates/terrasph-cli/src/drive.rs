@@ -29,23 +29,25 @@ pub fn install_interrupt_handler() {
     });
 }
 
-/// When and where checkpoints go.
+/// Where checkpoints go and when: every `--checkpoint-every` seconds if given, and on
+/// Ctrl-C in any case.
 #[derive(Debug, Clone)]
 pub struct Checkpoints {
     /// The folder.
     pub dir: CheckpointDir,
-    /// Interval \[s\] of simulated time.
-    pub every: f64,
+    /// Interval \[s\] of simulated time (None: only on Ctrl-C).
+    pub every: Option<f64>,
     /// Scene tag written into each checkpoint.
     pub scene_tag: u64,
-    /// Next checkpoint time \[s\].
+    /// Next checkpoint time \[s\] (infinite without an interval).
     pub next: f64,
 }
 
 impl Checkpoints {
-    /// Checkpoints of the run in `out` every `every` seconds, the first after time `now`.
-    pub fn new(out: &Path, every: f64, scene_tag: u64, now: f64) -> Self {
-        let next = ((now / every + 1e-9).floor() + 1.0) * every;
+    /// Checkpoints of the run in `out` every `every` seconds (if given), the first after
+    /// time `now`.
+    pub fn new(out: &Path, every: Option<f64>, scene_tag: u64, now: f64) -> Self {
+        let next = every.map_or(f64::INFINITY, |every| ((now / every + 1e-9).floor() + 1.0) * every);
         Checkpoints { dir: CheckpointDir::new(out), every, scene_tag, next }
     }
 }
@@ -68,22 +70,47 @@ pub enum DriveError {
     /// A checkpoint could not be written.
     #[error("cannot write a checkpoint: {0}")]
     Checkpoint(terrasph_io::OutputError),
+    /// Another rank could not write its share of a checkpoint.
+    #[error("cannot write a checkpoint: another rank could not write its share into {}", .0.display())]
+    OtherRank(PathBuf),
 }
 
+/// Writes a checkpoint now: in one process one file; over several ranks each rank its share,
+/// then (once every rank wrote its own) rank 0 the manifest. Returns the file that names it.
 fn write_checkpoint<V: Vector>(sim: &mut Simulation<V>, c: &Checkpoints) -> Result<PathBuf, DriveError> {
     let mut ckpt = sim.checkpoint(c.scene_tag)?;
-    ckpt.checkpoint_every = Some(c.every).filter(|e| e.is_finite());
-    let path = c.dir.write(&ckpt).map_err(DriveError::Checkpoint)?;
+    ckpt.checkpoint_every = c.every;
+    let path = match (sim.rank(), sim.slabs()) {
+        (Some((rank, _)), Some(slabs)) => {
+            let share = c.dir.write_share(&ckpt, rank);
+            if sim.any_rank(share.is_err()) {
+                return Err(share
+                    .err()
+                    .map_or_else(|| DriveError::OtherRank(c.dir.path().into()), DriveError::Checkpoint));
+            }
+            let manifest =
+                terrasph_engine::checkpoint::RankManifest::new(ckpt.clock.step, ckpt.clock.time, &slabs);
+            let written = if rank == 0 { c.dir.write_manifest(&manifest).map(Some) } else { Ok(None) };
+            if sim.any_rank(written.is_err()) {
+                return Err(written
+                    .err()
+                    .map_or_else(|| DriveError::OtherRank(c.dir.path().into()), DriveError::Checkpoint));
+            }
+            written.ok().flatten().unwrap_or_else(|| c.dir.path().to_path_buf())
+        }
+        _ => c.dir.write(&ckpt).map_err(DriveError::Checkpoint)?,
+    };
     tracing::debug!("checkpoint {} at t = {} s", path.display(), ckpt.clock.time);
     Ok(path)
 }
 
 /// Steps `sim` until it finishes, fails or is interrupted; `on_step` sees the clock after
 /// every step. On a failure the state at failure is written as a last frame (frames
-/// already written stay as they are).
+/// already written stay as they are). Over several ranks every rank calls it, and they
+/// stop, and write checkpoints, at the same steps.
 pub fn drive<V: Vector>(
     sim: &mut Simulation<V>,
-    mut checkpoints: Option<Checkpoints>,
+    mut checkpoints: Checkpoints,
     mut on_step: impl FnMut(&SimClock),
 ) -> Result<Outcome, DriveError> {
     install_interrupt_handler();
@@ -101,43 +128,21 @@ pub fn drive<V: Vector>(
         // its own moment)
         if sim.any_rank(INTERRUPTED.load(Ordering::SeqCst)) {
             let (step, time) = (sim.clock().step, sim.clock().time);
-            if let Some((_, ranks)) = sim.rank() {
-                sim.flush()?;
-                return Ok(Outcome::Interrupted(format!(
-                    "interrupted at step {step}, t = {time:.6} s (no checkpoint: not yet supported over {ranks} ranks)"
-                )));
-            }
-            let out = sim
-                .world
-                .resource::<terrasph_engine::output::OutputState>()
-                .dir
-                .as_ref()
-                .map(|d| d.path().to_path_buf());
-            let Some(out) = out else {
-                return Ok(Outcome::Interrupted(format!("interrupted at step {step}, t = {time:.6} s")));
-            };
-            let c = checkpoints.clone().unwrap_or_else(|| Checkpoints::new(&out, f64::INFINITY, 0, time));
-            let c = if checkpoints.is_none() {
-                // No --checkpoint-every: tag the checkpoint with the scenario text all the same.
-                let text = std::fs::read(out.join("scenario.ron")).unwrap_or_default();
-                Checkpoints { scene_tag: terrasph_engine::checkpoint::fnv1a(&text), ..c }
-            } else {
-                c
-            };
-            let path = write_checkpoint(sim, &c)?;
+            let path = write_checkpoint(sim, &checkpoints)?;
             sim.flush()?;
+            let out = checkpoints.dir.path().parent().unwrap_or(Path::new(".")).to_path_buf();
             return Ok(Outcome::Interrupted(format!(
                 "interrupted at step {step}, t = {time:.6} s; checkpoint written to {}; continue with `terrasph run --resume {}`",
                 path.display(),
                 out.display()
             )));
         }
-        if let Some(c) = checkpoints.as_mut() {
+        if let Some(every) = checkpoints.every {
             let t = sim.clock().time;
-            if t >= c.next - 1e-9 * c.every && sim.finished().is_none() {
-                write_checkpoint(sim, c)?;
-                while c.next <= t + 1e-9 * c.every {
-                    c.next += c.every;
+            if t >= checkpoints.next - 1e-9 * every && sim.finished().is_none() {
+                write_checkpoint(sim, &checkpoints)?;
+                while checkpoints.next <= t + 1e-9 * every {
+                    checkpoints.next += every;
                 }
             }
         }

@@ -15,6 +15,13 @@ pub fn launched_size() -> Option<usize> {
         .and_then(|v| v.trim().parse().ok())
 }
 
+/// Rank 0's `tag` on every rank (a collective call): the scene tag of the checkpoints, which
+/// rank 0 takes from the scenario text it writes.
+pub fn share_tag(comm: &Comm, tag: u64) -> u64 {
+    let all = comm.0.all_gather(&tag.to_le_bytes());
+    all.first().and_then(|b| b.get(..8)).map_or(tag, |b| u64::from_le_bytes(b.try_into().expect("8 bytes")))
+}
+
 /// This process's place among its ranks, and what keeps MPI initialised while it lives.
 pub struct Ranks {
     /// The communicator the simulation is decomposed over.

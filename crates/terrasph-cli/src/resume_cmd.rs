@@ -17,11 +17,6 @@ use crate::run_cmd::{configure_threads, drive_and_report, log_setup, output_form
 /// Runs `terrasph run --resume DIR`. A missing, truncated or corrupt checkpoint, or one
 /// of another scene, is an input error (exit code 2) that names the file and the reason.
 pub fn resume(args: &RunArgs, dir: &Path, verbosity: Verbosity) -> Result<(), CliError> {
-    if let Some(n) = crate::ranks::launched_size().filter(|&n| n > 1) {
-        return Err(CliError::bad_input(anyhow::anyhow!(
-            "--resume: checkpoints are not supported yet in a run over {n} ranks"
-        )));
-    }
     let scenario_path = dir.join("scenario.ron");
     let text = std::fs::read(&scenario_path)
         .with_context(|| format!("cannot resume: {} is not the output folder of a run", dir.display()))
@@ -39,11 +34,13 @@ fn resume_in<V: CliDimension>(
     verbosity: Verbosity,
 ) -> Result<(), CliError> {
     let scenario_path = dir.join("scenario.ron");
+    let ranks = crate::ranks::from_launcher()?;
     let threads = configure_threads(args.threads);
     let mut sim = build_simulation::<V>(&scenario_path, scenario)?;
     let checkpoints = CheckpointDir::new(dir);
-    let path = checkpoints.newest().map_err(CliError::bad_input)?;
-    let ckpt = CheckpointDir::load(&path).map_err(CliError::bad_input)?;
+    let found = checkpoints.newest_any().map_err(CliError::bad_input)?;
+    let path = found.path().to_path_buf();
+    let (ckpt, manifest) = CheckpointDir::load_any(&found).map_err(CliError::bad_input)?;
     let tag = fnv1a(text);
     if ckpt.scene_tag != tag {
         return Err(CliError::bad_input(CheckpointError::Mismatch {
@@ -53,24 +50,46 @@ fn resume_in<V: CliDimension>(
     }
     sim.restore(&ckpt)
         .map_err(|reason| CliError::bad_input(CheckpointError::Mismatch { path: path.clone(), reason }))?;
-    if args.png {
-        // the frames written from here on, drawn as a fresh run draws them (the view fixed by
-        // the first of them)
-        crate::render_cmd::attach_png_sink(
-            &mut sim,
-            dir,
-            &args.colour_by,
-            scenario.resolution.dx,
-            args.view,
-            args.slice,
-        )?;
+    let every = args.checkpoint_every.or(ckpt.checkpoint_every);
+    let plan = Checkpoints::new(dir, every, tag, ckpt.clock.time);
+    if let Some(ranks) = &ranks {
+        // on as many ranks as the checkpoint's: its slabs; on another number: cut anew (the
+        // run goes on bit for bit either way)
+        sim.decompose_into(ranks.comm.clone(), manifest.as_ref().map(|m| m.slabs()))
+            .with_context(|| format!("{}: cannot resume over {} ranks", path.display(), ranks.size))
+            .map_err(CliError::bad_input)?;
+        if ranks.rank != 0 {
+            if sim.any_rank(false) {
+                return Err(CliError::bad_input(anyhow::anyhow!(
+                    "rank 0 could not reopen the output folder"
+                )));
+            }
+            sim.resume_output_plan(output_plan(scenario));
+            return crate::run_cmd::step_other_rank(&mut sim, plan);
+        }
     }
-    sim.resume_output(dir, output_formats(scenario), output_plan(scenario), &ckpt)
-        .context("cannot reopen the output folder")
-        .map_err(CliError::bad_input)?;
+    let reopened = (|| {
+        if args.png {
+            // the frames written from here on, drawn as a fresh run draws them (the view
+            // fixed by the first of them)
+            crate::render_cmd::attach_png_sink(
+                &mut sim,
+                dir,
+                &args.colour_by,
+                scenario.resolution.dx,
+                args.view,
+                args.slice,
+            )?;
+        }
+        sim.resume_output(dir, output_formats(scenario), output_plan(scenario), &ckpt)
+            .context("cannot reopen the output folder")
+            .map_err(CliError::bad_input)
+    })();
+    if ranks.is_some() {
+        sim.any_rank(reopened.is_err());
+    }
+    reopened?;
     log_setup(&scenario_path, scenario, &sim, threads, dir);
     tracing::info!("resuming from {} at step {}, t = {} s", path.display(), ckpt.clock.step, ckpt.clock.time);
-    let every = args.checkpoint_every.or(ckpt.checkpoint_every);
-    let plan = every.map(|e| Checkpoints::new(dir, e, tag, ckpt.clock.time));
     drive_and_report(&mut sim, dir, plan, verbosity)
 }

@@ -43,17 +43,11 @@ fn run_in<V: CliDimension>(
     let dir = args.out.clone().unwrap_or_else(|| default_out_dir(&scenario.name));
     let plan = output_plan(&scenario);
     if let Some(ranks) = &ranks {
-        if args.checkpoint_every.is_some() {
-            return Err(CliError::bad_input(anyhow::anyhow!(
-                "--checkpoint-every: checkpoints are not supported yet in a run over {} ranks",
-                ranks.size
-            )));
-        }
         sim.decompose(ranks.comm.clone())
             .with_context(|| format!("{}: cannot run over {} ranks", path.display(), ranks.size))
             .map_err(CliError::bad_input)?;
         if ranks.rank != 0 {
-            return run_other_rank(&mut sim, plan);
+            return run_other_rank(&mut sim, ranks, plan, &dir, args.checkpoint_every);
         }
     }
     // rank 0 of several tells the others whether the folder and frame 0 could be written
@@ -75,29 +69,49 @@ fn run_in<V: CliDimension>(
     });
     agreed(&sim, prepared.is_err());
     let (output, scene_tag) = prepared?;
+    if let Some(ranks) = &ranks {
+        crate::ranks::share_tag(&ranks.comm, scene_tag);
+    }
     log_setup(path, &scenario, &sim, threads, &dir);
     let attached = sim.attach_output(output, plan);
     agreed(&sim, attached.is_err());
     attached.context("cannot write the initial frame").map_err(CliError::bad_input)?;
-    let checkpoints =
-        args.checkpoint_every.map(|every| crate::drive::Checkpoints::new(&dir, every, scene_tag, 0.0));
+    let checkpoints = crate::drive::Checkpoints::new(&dir, args.checkpoint_every, scene_tag, 0.0);
     drive_and_report(&mut sim, &dir, checkpoints, verbosity)
 }
 
 /// A rank other than 0 of a run over several: steps with the others, sending its particles
-/// to rank 0 for each frame; rank 0 writes the output and reports. Returns when the run
-/// ends, or with rank 0's error if it could not write the folder or frame 0.
-fn run_other_rank<V: Vector>(sim: &mut Simulation<V>, plan: OutputPlan) -> Result<(), CliError> {
+/// to rank 0 for each frame and writing its share of each checkpoint into `dir`; rank 0
+/// writes the output and reports. Returns when the run ends, or with rank 0's error if it
+/// could not write the folder or frame 0.
+fn run_other_rank<V: Vector>(
+    sim: &mut Simulation<V>,
+    ranks: &crate::ranks::Ranks,
+    plan: OutputPlan,
+    dir: &Path,
+    checkpoint_every: Option<f64>,
+) -> Result<(), CliError> {
     let rank_zero_failed =
         || CliError::bad_input(anyhow::anyhow!("rank 0 could not write the output folder"));
     if sim.any_rank(false) {
         return Err(rank_zero_failed());
     }
+    let scene_tag = crate::ranks::share_tag(&ranks.comm, 0);
     sim.attach_output_plan(plan).map_err(CliError::bad_input)?;
     if sim.any_rank(false) {
         return Err(rank_zero_failed());
     }
-    match crate::drive::drive(sim, None, |_| {}) {
+    let checkpoints = crate::drive::Checkpoints::new(dir, checkpoint_every, scene_tag, 0.0);
+    step_other_rank(sim, checkpoints)
+}
+
+/// The stepping of a rank other than 0 (a fresh run or a resumed one): its errors are
+/// rank 0's to report, so it only says that it failed.
+pub(crate) fn step_other_rank<V: Vector>(
+    sim: &mut Simulation<V>,
+    checkpoints: crate::drive::Checkpoints,
+) -> Result<(), CliError> {
+    match crate::drive::drive(sim, checkpoints, |_| {}) {
         Ok(_) => Ok(()),
         Err(e) => Err(CliError::run_failed(e)),
     }
@@ -114,7 +128,7 @@ pub(crate) fn output_plan(scenario: &Scenario) -> OutputPlan {
 pub(crate) fn drive_and_report<V: Vector>(
     sim: &mut Simulation<V>,
     dir: &Path,
-    checkpoints: Option<crate::drive::Checkpoints>,
+    checkpoints: crate::drive::Checkpoints,
     verbosity: Verbosity,
 ) -> Result<(), CliError> {
     let mut progress = Progress::new(Mode::choose(verbosity.quiet), sim.end_time, sim.particle_count());
@@ -156,7 +170,7 @@ fn prepare_output(dir: &Path, scenario: &Scenario) -> Result<(OutputDir, u64), C
     let text = terrasph_scenario::to_ron_string(scenario);
     terrasph_io::atomic_write(&dir.join("scenario.ron"), text.as_bytes()).map_err(CliError::bad_input)?;
     let old = terrasph_engine::CheckpointDir::new(dir);
-    for (_, file) in old.list() {
+    for file in old.files() {
         std::fs::remove_file(&file)
             .with_context(|| format!("cannot remove the old checkpoint {}", file.display()))
             .map_err(CliError::bad_input)?;

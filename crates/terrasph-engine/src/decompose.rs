@@ -38,10 +38,21 @@ impl<V: Vector> Simulation<V> {
     /// [`HALO_STAGES`] list supports of it. Each owned particle's state is then meant to evolve
     /// bit for bit as in one process (so it does in the scenes of `tests/it/decomposition.rs`);
     /// the energy budget's sums, added rank by rank, differ in the last digits. Call before
-    /// the first step and before attaching output (rank 0 `attach_output`, the others
+    /// the first step (or right after [`Simulation::restore`]: [`Simulation::decompose_into`])
+    /// and before attaching output (rank 0 `attach_output`, the others
     /// [`Simulation::attach_output_plan`]: rank 0 writes every rank's particles); the error
     /// says what is not supported yet.
     pub fn decompose(&mut self, comm: Comm) -> Result<(), DecomposeError> {
+        self.decompose_into(comm, None)
+    }
+
+    /// [`Simulation::decompose`] into the given slabs (the cuts a decomposed checkpoint's
+    /// manifest names, for a resume on as many ranks), or by particle count when `None` or
+    /// when they are for another number of ranks. Right after [`Simulation::restore`] the
+    /// cut is made where the particles stood at the last neighbour-list rebuild (the
+    /// checkpoint's reference), which is where the interrupted run cut them: the resumed
+    /// run goes on bit for bit on any number of ranks.
+    pub fn decompose_into(&mut self, comm: Comm, slabs: Option<Slabs>) -> Result<(), DecomposeError> {
         for p in &self.plugins {
             if !DECOMPOSED_PLUGINS.contains(p) {
                 return Err(DecomposeError::Plugin(p));
@@ -50,7 +61,8 @@ impl<V: Vector> Simulation<V> {
         if self.world.contains_resource::<Comm>() {
             return Err(DecomposeError::TooLate("it is decomposed already"));
         }
-        if self.clock().step > 0 {
+        let restored = self.world.get_resource::<crate::checkpoint::Restored>().map(|r| r.step);
+        if self.clock().step > 0 && restored != Some(self.clock().step) {
             return Err(DecomposeError::TooLate("it has stepped"));
         }
         if self.world.resource::<crate::services::output::OutputState>().dir.is_some() {
@@ -66,9 +78,23 @@ impl<V: Vector> Simulation<V> {
         {
             return Err(DecomposeError::Unsupported("per-particle plugin values"));
         }
-        let grid = self.world.resource::<ParticleCache<V>>().grid.clone();
-        let mut q = self.world.query::<(Entity, &Position<V>)>();
-        let wrapped: Vec<(Entity, V)> = q.iter(&self.world).map(|(e, x)| (e, grid.wrap(x.0))).collect();
+        let (grid, reference) = {
+            let cache = self.world.resource::<ParticleCache<V>>();
+            (cache.grid.clone(), cache.skin.pending.clone())
+        };
+        // where to cut: at the positions of the last list rebuild when a checkpoint's
+        // reference is pending (the resumed run's first build sorts by it), else now
+        let mut q = self.world.query::<(Entity, &ParticleId, &Position<V>)>();
+        let wrapped: Vec<(Entity, V)> = q
+            .iter(&self.world)
+            .map(|(e, id, x)| {
+                let at = reference
+                    .as_ref()
+                    .and_then(|r| r.binary_search_by_key(&id.0, |p| p.0).ok().map(|k| r[k].1))
+                    .unwrap_or(x.0);
+                (e, grid.wrap(at))
+            })
+            .collect();
         // across the longest side of the particles' box (walls included): the thinnest slabs
         // for a halo to cover
         let (lo, hi) = wrapped
@@ -77,16 +103,29 @@ impl<V: Vector> Simulation<V> {
                 (lo.min_elem(*x), hi.max_elem(*x))
             });
         let extent = |a: usize| hi.get(a) - lo.get(a);
-        let axis = (0..V::DIM).fold(0, |best, a| if extent(a) > extent(best) { a } else { best });
         let config = self.world.resource::<SimConfig<V>>();
-        let periodic = config.periodic[axis].map(|p| (p.min, p.max));
         let width = HALO_STAGES * (1.0 + config.neighbour_skin) * 2.0 * config.h;
-        let at: Vec<(Entity, f64)> = wrapped.iter().map(|(e, x)| (*e, x.get(axis))).collect();
-        let slabs = Slabs::by_count(axis, at.iter().map(|p| p.1).collect(), comm.size(), periodic);
-        let mine: Vec<Entity> =
-            at.iter().filter(|(_, x)| slabs.owner(*x) == comm.rank()).map(|p| p.0).collect();
-        halo::keep_in_id_order::<V>(&mut self.world, &mine);
-        self.world.insert_resource(Halo::<V>::new(slabs, width));
+        let slabs = match slabs.filter(|s| s.ranks() == comm.size() && s.axis < V::DIM) {
+            Some(s) => s,
+            None => {
+                let axis = (0..V::DIM).fold(0, |best, a| if extent(a) > extent(best) { a } else { best });
+                let periodic = config.periodic[axis].map(|p| (p.min, p.max));
+                Slabs::by_count(axis, wrapped.iter().map(|p| p.1.get(axis)).collect(), comm.size(), periodic)
+            }
+        };
+        match reference.filter(|r| r.len() == wrapped.len()) {
+            // resumed: owned particles and ghosts as the interrupted run's last rebuild left them
+            Some(r) => halo::resume_halo::<V>(&mut self.world, slabs, width, comm.rank(), &r),
+            None => {
+                let mine: Vec<Entity> = wrapped
+                    .iter()
+                    .filter(|(_, x)| slabs.owner(x.get(slabs.axis)) == comm.rank())
+                    .map(|p| p.0)
+                    .collect();
+                halo::keep_in_id_order::<V>(&mut self.world, &mine);
+                self.world.insert_resource(Halo::<V>::new(slabs, width));
+            }
+        }
         self.world.insert_resource(comm);
         self.schedule.add_systems(
             (
@@ -118,6 +157,11 @@ impl<V: Vector> Simulation<V> {
     pub fn owned_count(&self) -> usize {
         let mut q = self.world.try_query_filtered::<(), (With<ParticleId>, Without<Ghost>)>();
         q.as_mut().map_or(0, |q| q.iter(&self.world).count())
+    }
+
+    /// The slabs of a decomposed run (None in one process).
+    pub fn slabs(&self) -> Option<Slabs> {
+        self.world.get_resource::<Halo<V>>().map(|h| h.slabs.clone())
     }
 
     /// Whether this simulation is one rank of a decomposed run, and which of how many.

@@ -154,12 +154,65 @@ fn what_two_ranks_cannot_do_yet_is_refused_with_exit_2() {
         "{}",
         stderr(&jet)
     );
-    let mut ck = scene("dam_break.ron", &["resolution.dx=0.0073"]);
-    ck.extend(["--checkpoint-every".into(), "0.01".into()]);
-    let ck = run(ck);
-    assert_exit(&ck, 2);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A run on two ranks writes its checkpoints as one share per rank and a manifest; resumed
+/// from its newest (the finished run's last checkpoint, so the frames after it are written
+/// again) on two ranks, on three and in one process, it writes the frames of the
+/// uninterrupted run in one process byte for byte. A missing share is refused with its name.
+#[cfg(feature = "mpi")]
+#[test]
+fn a_checkpoint_of_two_ranks_resumes_on_two_three_and_one_with_the_same_frames() {
+    let dir = temp_dir("mpi-ckpt");
+    let args = |out: &Path| {
+        let mut a = vec!["run".to_string()];
+        a.extend(scene("dam_break.ron", &["resolution.dx=0.0073", "time.end=0.1"]));
+        a.extend(["--checkpoint-every", "0.04", "--threads", "1", "-q", "--out"].map(String::from));
+        a.push(out.display().to_string());
+        a
+    };
+    let resume = |out: &Path| -> Vec<String> {
+        ["run", "--resume", &out.display().to_string(), "--threads", "1", "-q"].map(String::from).to_vec()
+    };
+    let one = dir.join("one");
+    assert_exit(&terrasph(args(&one)), 0);
+    let two = dir.join("two");
+    assert_exit(&mpirun(2, &args(&two)), 0);
+    let manifests: Vec<String> = std::fs::read_dir(two.join("checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".ranks.ron"))
+        .collect();
+    assert_eq!(manifests.len(), 2, "two checkpoints kept, each with its manifest: {manifests:?}");
+    assert_eq!(same_frames(&one, &two), 22);
+    // copies of the finished run without its last frames, which the resumed runs must write
+    // again (the newest checkpoint is at t = 0.08 s, before frames 9 and 10)
+    let copy = |to: &str| {
+        let d = dir.join(to);
+        assert!(Command::new("cp").arg("-r").arg(&two).arg(&d).status().unwrap().success());
+        for f in
+            ["csv/frame_000009.csv", "csv/frame_000010.csv", "vtu/frame_000009.vtu", "vtu/frame_000010.vtu"]
+        {
+            std::fs::remove_file(d.join(f)).unwrap();
+        }
+        d
+    };
+    let (on2, on3, on1, broken) = (copy("on2"), copy("on3"), copy("on1"), copy("broken"));
+    assert_exit(&mpirun(2, &resume(&on2)), 0);
+    assert_eq!(same_frames(&one, &on2), 22, "resumed on 2 ranks");
+    assert_exit(&mpirun(3, &resume(&on3)), 0);
+    assert_eq!(same_frames(&one, &on3), 22, "resumed on 3 ranks");
+    assert_exit(&terrasph(resume(&on1)), 0);
+    assert_eq!(same_frames(&one, &on1), 22, "resumed in one process");
+    let newest = broken.join("checkpoints").join("checkpoint_000000000828.rank1.bin");
+    std::fs::remove_file(&newest).unwrap();
+    let out = mpirun(2, &resume(&broken));
+    assert_exit(&out, 2);
     assert!(
-        stderr(&ck).contains("--checkpoint-every: checkpoints are not supported yet in a run over 2 ranks")
+        stderr(&out).contains(&format!("error: cannot read checkpoint {}", newest.display())),
+        "{}",
+        stderr(&out)
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use terrasph_core::Vector;
 use terrasph_io::OutputError;
 
-/// The checkpoints of a run: `<output>/checkpoints/checkpoint_<step>.bin`, the newest
-/// [`CheckpointDir::KEEP`] kept.
+/// The checkpoints of a run: `<output>/checkpoints/checkpoint_<step>.bin` (a decomposed
+/// run's: its shares and manifest, `super::ranks`), the newest [`CheckpointDir::KEEP`] kept.
 #[derive(Clone, Debug)]
 pub struct CheckpointDir {
     root: PathBuf,
@@ -26,7 +26,8 @@ impl CheckpointDir {
         &self.root
     }
 
-    /// Checkpoint files, oldest first, with their step.
+    /// One process's checkpoint files, oldest first, with their step (every kind:
+    /// [`CheckpointDir::list_all`]).
     pub fn list(&self) -> Vec<(u64, PathBuf)> {
         let Ok(entries) = std::fs::read_dir(&self.root) else { return Vec::new() };
         let mut v: Vec<(u64, PathBuf)> = entries
@@ -47,12 +48,7 @@ impl CheckpointDir {
             .map_err(|error| OutputError::CreateDir { path: self.root.clone(), error })?;
         let path = self.root.join(format!("checkpoint_{:012}.bin", c.clock.step));
         terrasph_io::atomic_write(&path, &c.to_bytes())?;
-        let all = self.list();
-        for (_, old) in all.iter().take(all.len().saturating_sub(Self::KEEP)) {
-            if let Err(e) = std::fs::remove_file(old) {
-                tracing::warn!("cannot remove old checkpoint {}: {e}", old.display());
-            }
-        }
+        self.prune();
         Ok(path)
     }
 

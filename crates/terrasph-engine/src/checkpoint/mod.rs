@@ -17,15 +17,18 @@
 //! Format (little-endian): magic `TSPHCKPT`, format version (u32), dimensions (u32), scene
 //! tag (u64), payload length (u64), payload, FNV-1a 64 checksum of all bytes before it. A
 //! truncated or corrupt file is rejected with the reason; files are written atomically
-//! (temporary file, sync, rename), so a kill leaves the previous checkpoint whole.
+//! (temporary file, sync, rename), so a kill leaves the previous checkpoint whole. A
+//! decomposed run writes one such file per rank and a manifest (`ranks`).
 
 mod directory;
 mod format;
+mod ranks;
 mod state;
 
 pub use directory::CheckpointDir;
 pub use format::{Checkpoint, CheckpointClock, FORMAT_VERSION, FormatError, MAGIC, ParticleRecord, fnv1a};
-pub use state::RestoreError;
+pub use ranks::{Found, MergeError, RankManifest};
+pub use state::{RestoreError, Restored};
 
 use std::path::PathBuf;
 
@@ -54,6 +57,14 @@ pub enum CheckpointError {
         /// What is wrong.
         #[source]
         reason: FormatError,
+    },
+    /// A decomposed checkpoint's manifest is unreadable or does not fit its shares.
+    #[error("checkpoint {} is unusable: {reason}", path.display())]
+    Manifest {
+        /// The manifest.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
     },
     /// The checkpoint belongs to another scene.
     #[error("checkpoint {} does not match the scene: {reason}", path.display())]

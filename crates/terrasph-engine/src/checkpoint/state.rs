@@ -16,7 +16,7 @@ use crate::services::output::{OutputPlan, OutputState, probe_columns};
 use crate::services::probes::ProbeSet;
 use crate::services::watchdog::WatchdogState;
 use crate::simulation::Simulation;
-use bevy_ecs::prelude::{Entity, With};
+use bevy_ecs::prelude::{Entity, Resource, With, Without};
 use std::path::{Path, PathBuf};
 use terrasph_core::Vector;
 use terrasph_io::{CsvSeries, Formats, OutputDir};
@@ -78,13 +78,21 @@ pub enum RestoreError {
     Field(#[from] FieldError),
 }
 
+/// Marks a simulation just restored from a checkpoint (at clock step `step`), which
+/// [`Simulation::decompose`] may still cut into ranks.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Restored {
+    /// The checkpoint's step.
+    pub step: u64,
+}
+
 impl<V: Vector> Simulation<V> {
     /// The state now, at a step boundary, as a checkpoint. Flushes the time series first,
-    /// so the rows it counts are on disk.
+    /// so the rows it counts are on disk. In a decomposed run this rank's share: the
+    /// particles it owns (no ghosts) and their reference of the last list build, with the
+    /// run's global values (clock, budget, records) and this rank's output bookkeeping (rank
+    /// 0's is the folder's); [`Checkpoint::merge`] makes one checkpoint of the ranks' shares.
     pub fn checkpoint(&mut self, scene_tag: u64) -> Result<Checkpoint<V>, SimError> {
-        if self.world.contains_resource::<crate::ground::comm::Comm>() {
-            return Err(SimError::Decomposed("a checkpoint"));
-        }
         if let Some(csv) = self.world.resource_mut::<OutputState>().probes_csv.as_mut() {
             csv.flush()?;
         }
@@ -97,7 +105,7 @@ impl<V: Vector> Simulation<V> {
                 energy_rows = csv.rows() as u64;
             }
         }
-        let mut q = self.world.query::<(
+        let mut q = self.world.query_filtered::<(
             &ParticleId,
             &MaterialId,
             &Position<V>,
@@ -112,7 +120,7 @@ impl<V: Vector> Simulation<V> {
             &Pressure,
             &Stress,
             Option<&PlasticStrain>,
-        )>();
+        ), Without<Ghost>>();
         let mut particles: Vec<ParticleRecord<V>> = q
             .iter(&self.world)
             .map(|(id, m, x, x0, v, vh, a, mass, rho, rhoh, drho, p, s, eps)| ParticleRecord {
@@ -142,6 +150,12 @@ impl<V: Vector> Simulation<V> {
             .resource::<crate::ground::cache::ParticleCache<V>>()
             .skin
             .reference_by_id()
+            // a rank's cache also holds its ghosts, which their owners save
+            .map(|r| {
+                r.into_iter()
+                    .filter(|(id, _)| particles.binary_search_by_key(id, |p| p.id).is_ok())
+                    .collect::<Vec<_>>()
+            })
             .filter(|r| r.len() == particles.len() && r.iter().zip(&particles).all(|(a, b)| a.0 == b.id))
             .map(|r| r.into_iter().map(|(_, x)| x).collect());
         let c = self.world.resource::<SimClock>();
@@ -315,13 +329,19 @@ impl<V: Vector> Simulation<V> {
         }
         self.world.insert_resource(EnergySeries { csv: None, next_sample: c.energy_last });
         *self.world.resource_mut::<RunStatus>() = RunStatus::Running;
+        self.world.insert_resource(Restored { step: c.clock.step });
         Ok(())
     }
 
-    /// Every particle's entity, sorted by particle id (the order of a checkpoint's particles).
+    /// Every particle's entity (no ghosts), sorted by particle id (the order of a checkpoint's
+    /// particles).
     fn entities_by_id(&mut self) -> Vec<Entity> {
-        let mut v: Vec<(u64, Entity)> =
-            self.world.query::<(&ParticleId, Entity)>().iter(&self.world).map(|(id, e)| (id.0, e)).collect();
+        let mut v: Vec<(u64, Entity)> = self
+            .world
+            .query_filtered::<(&ParticleId, Entity), Without<Ghost>>()
+            .iter(&self.world)
+            .map(|(id, e)| (id.0, e))
+            .collect();
         v.sort_unstable_by_key(|p| p.0);
         v.into_iter().map(|p| p.1).collect()
     }
@@ -379,6 +399,13 @@ impl<V: Vector> Simulation<V> {
             next_sample: f.series_next,
         });
         Ok(())
+    }
+
+    /// The output plan of a rank other than 0 of a resumed decomposed run (after
+    /// [`Self::restore`]): it writes no files but takes part in every frame from the
+    /// checkpoint's next one on, which rank 0 writes ([`Self::resume_output`] there).
+    pub fn resume_output_plan(&mut self, plan: OutputPlan) {
+        self.world.resource_mut::<OutputState>().plan = Some(plan);
     }
 
     /// Reattaches the output folder of the run `c` came from (after [`Self::restore`]):

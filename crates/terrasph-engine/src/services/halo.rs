@@ -400,6 +400,75 @@ pub fn keep_in_id_order<V: Vector>(world: &mut World, keep: &[Entity]) {
     spawn(world, &decode::<V>(&bytes, extra), false);
 }
 
+/// Makes this world rank `me` of `slabs` as it stood at the last list rebuild of a resumed
+/// run: every particle's position at that rebuild is `reference` (by id, sorted by id;
+/// wrapped), so the particles this rank owned then are those of its slab there, and its
+/// ghosts those of the other slabs within `width` of it there. Keeps those (owned ones in id
+/// order, then the ghosts from each rank in id order, as their owners list them) and sets up
+/// the [`Halo`] as that rebuild left it; every particle of the world must be in `reference`.
+pub fn resume_halo<V: Vector>(
+    world: &mut World,
+    slabs: Slabs,
+    width: f64,
+    me: usize,
+    reference: &[(u64, V)],
+) {
+    let n = slabs.ranks();
+    let at =
+        |id: u64| reference.binary_search_by_key(&id, |r| r.0).map(|k| reference[k].1.get(slabs.axis)).ok();
+    let mut q = world.query::<(Entity, &ParticleId)>();
+    let mut all: Vec<(u64, Entity)> = q.iter(world).map(|(e, id)| (id.0, e)).collect();
+    all.sort_unstable_by_key(|p| p.0);
+    let (mut mine, mut from): (Vec<(u64, Entity)>, Vec<Vec<Entity>>) = (Vec::new(), vec![Vec::new(); n]);
+    for &(id, e) in &all {
+        let Some(x) = at(id) else { continue };
+        let r = slabs.owner(x);
+        if r == me {
+            mine.push((id, e));
+        } else if slabs.within(me, x, width) {
+            from[r].push(e);
+        }
+    }
+    let order: Vec<Entity> = mine.iter().map(|p| p.1).collect();
+    let mut bytes = vec![Vec::new(); n + 1];
+    encode::<V>(world, &order, &mut bytes[n]);
+    for (r, es) in from.iter().enumerate() {
+        encode::<V>(world, es, &mut bytes[r]);
+    }
+    for (_, e) in all {
+        world.despawn(e);
+    }
+    let extra = halo_fields(world).len();
+    let owned_now = spawn(world, &decode::<V>(&bytes[n], extra), false);
+    let ghosts: Vec<Vec<Entity>> =
+        (0..n).map(|r| spawn(world, &decode::<V>(&bytes[r], extra), true)).collect();
+    // what this rank sent each other one at that rebuild: its own particles within the halo
+    // of that rank's slab, in id order (the order the receiver lists them in)
+    let sent: Vec<Vec<Entity>> = (0..n)
+        .map(|r| {
+            let near = |&(&(id, _), _): &(&(u64, Entity), &Entity)| {
+                r != me && at(id).is_some_and(|x| slabs.within(r, x, width))
+            };
+            mine.iter().zip(&owned_now).filter(near).map(|(_, &e)| e).collect()
+        })
+        .collect();
+    let grid = world.resource::<ParticleCache<V>>().grid.clone();
+    let mut q = world.query_filtered::<(Entity, &ParticleId), Without<Ghost>>();
+    let reference: Vec<(Entity, V)> = q
+        .iter(world)
+        .map(|(e, id)| {
+            let k =
+                reference.binary_search_by_key(&id.0, |r| r.0).expect("an owned particle has a reference");
+            (e, grid.wrap(reference[k].1))
+        })
+        .collect();
+    let mut halo = Halo::new(slabs, width);
+    halo.sent = sent;
+    halo.ghosts = ghosts;
+    halo.reference = reference;
+    world.insert_resource(halo);
+}
+
 /// The owned particles (not ghosts) with their wrapped positions, in storage order.
 fn owned<V: Vector>(world: &mut World) -> Vec<(Entity, V)> {
     let grid = world.resource::<ParticleCache<V>>().grid.clone();
@@ -413,7 +482,7 @@ fn needs_rebuild<V: Vector>(world: &mut World) -> bool {
     let mut q = world.query_filtered::<(Entity, &Position<V>), Without<Ghost>>();
     let (halo, cache) = (world.resource::<Halo<V>>(), world.resource::<ParticleCache<V>>());
     let skin = &cache.skin;
-    if skin.max_move <= 0.0 || skin.pending.is_some() || halo.reference.is_empty() {
+    if skin.max_move <= 0.0 || halo.reference.is_empty() {
         return true;
     }
     let r2 = skin.max_move * skin.max_move;
@@ -524,9 +593,12 @@ fn rebuild_halo<V: Vector>(world: &mut World, comm: &Timed) -> u64 {
     let received = comm.exchange(sends);
     let ghosts: Vec<Vec<Entity>> =
         received.iter().map(|b| spawn(world, &decode::<V>(b, extra), true)).collect();
-    // 3. the reference of the next decision, and a sort at this evaluation's build
+    // 3. the reference of the next decision, and a sort at this evaluation's build (by the
+    // positions now, not by a resumed checkpoint's reference: every rank rebuilds)
     let reference = owned::<V>(world);
-    world.resource_mut::<ParticleCache<V>>().skin.ids.clear();
+    let mut cache = world.resource_mut::<ParticleCache<V>>();
+    cache.skin.ids.clear();
+    cache.skin.pending = None;
     let mut h = world.resource_mut::<Halo<V>>();
     h.sent = sent;
     h.ghosts = ghosts;
