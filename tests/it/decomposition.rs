@@ -169,11 +169,11 @@ fn a_saturated_column_on_two_thread_ranks_is_bit_identical_to_one_process() {
 #[test]
 fn a_scene_with_what_ranks_do_not_exchange_yet_is_refused_by_name() {
     let comm = || Comm(Arc::new(ThreadComm::group(1).remove(0)));
-    let mut jet = common::build("jet_dry.ron", &["resolution.dx=0.01", "probes=[]"]);
-    assert_eq!(jet.decompose(comm()), Err(DecomposeError::Plugin("inflow")));
+    let mut bed = common::build("water_on_sand.ron", &[]);
+    assert_eq!(bed.decompose(comm()), Err(DecomposeError::Plugin("interface")));
     assert_eq!(
-        DecomposeError::Plugin("inflow").to_string(),
-        "the scene needs the `inflow` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold)"
+        DecomposeError::Plugin("interface").to_string(),
+        "the scene needs the `interface` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold, inflow)"
     );
     let mut twice = common::build("dam_break.ron", &["resolution.dx=0.0073", "probes=[]"]);
     twice.decompose(comm()).unwrap();
@@ -487,5 +487,71 @@ fn a_checkpoint_of_two_ranks_resumes_bit_for_bit_on_one_two_and_three() {
         eprintln!(
             "checkpoint of 2 ranks after step {k}: resumed in one process, on 2 and 3 ranks, bit-identical at step {total}"
         );
+    }
+}
+
+/// Water born in a nozzle whose exit the cut crosses: every rank advances the emitter alike
+/// and spawns the particles born in its slab, with one process's ids; the outlets' removals,
+/// the releases from the buffer and the nozzle's work are added over the ranks in id order.
+/// Dry and saturated sand; the probes (crater, largest speed, energy by phase) too, and a
+/// checkpoint of two ranks resumed on three.
+#[test]
+fn a_jet_on_two_thread_ranks_is_bit_identical_to_one_process() {
+    for file in ["jet_dry.ron", "jet_saturated.ron"] {
+        let build = || common::build(file, &["resolution.dx=0.01"]);
+        let one = run(build, 0, 800);
+        let split = run(build, 2, 800);
+        assert!(one.bits.len() > 1010, "{file}: the nozzle emitted ({} particles)", one.bits.len());
+        let rel = same_as_one_process(&format!("{file}, 2 ranks"), &one, &split);
+        assert!(rel < 1e-12, "{file}: energy budget {rel:e} of its total");
+        let (rows, _) = probe_rows(build, 0, 800, 0.0002);
+        let (split_rows, axis) = probe_rows(build, 2, 800, 0.0002);
+        assert_eq!(axis, Some(0), "{file}: cut across x, through the nozzle at x = 0.25 m");
+        // t, crater (depth, width, eroded, lifted), vmax (2), energy (5)
+        same_probes(&format!("{file} probes, 2 ranks"), &rows, &split_rows, &[3, 4, 7, 8, 9, 10, 11], 1e-12);
+    }
+    let build = || common::build("jet_dry.ron", &["resolution.dx=0.01"]);
+    let (shares, _) = shares_after(&build, 2, 500);
+    let merged = Checkpoint::merge(shares).unwrap();
+    assert!(merged.inflow.as_ref().is_some_and(|f| !f.buffer.is_empty()), "the nozzle's buffer is in it");
+    let straight = run(build, 0, 800);
+    let resumed = resumed_bits(&build, &merged, 3, None, 800);
+    assert!(resumed == straight.bits, "a checkpoint of the jet on 2 ranks resumed on 3");
+}
+
+/// Moving walls: a rising repulsive gate (the gated dam break), a turning repulsive paddle,
+/// and a particle piston pushed through the cut (its wall particles handed from rank to
+/// rank with their motion); the walls' work enters every rank's budget summed over the ranks.
+#[test]
+fn moving_walls_on_two_thread_ranks_are_bit_identical_to_one_process() {
+    let piston = || {
+        let ron = r#"(
+    version: 1,
+    name: "piston",
+    resolution: (dx: 0.01),
+    time: (end: 1.0),
+    materials: { "water": Water(density: 1000.0, alpha: 0.05) },
+    bodies: [(material: "water", shape: Rectangle(min: (0.0, 0.0), max: (0.4, 0.2)))],
+    walls: [
+        (name: "tank", points: [(-0.1, 0.0), (0.4, 0.0), (0.4, 0.35)], model: Particles(layers: 3, no_slip: false)),
+        (name: "piston", points: [(0.0, 0.0), (0.0, 0.35)], model: Particles(layers: 3, no_slip: false),
+         motion: Translate(velocity: (1.5, 0.0), start: 0.0)),
+    ],
+    output: (every: 0.1),
+)"#;
+        let s = terrasph::scenario::load_str(ron, "piston.ron", &[]).unwrap_or_else(|e| panic!("{e}"));
+        terrasph::engine::from_scenario::scene_from_scenario(&s).unwrap().build().unwrap()
+    };
+    let one = run(piston, 0, 1000);
+    let split = run(piston, 2, 1000);
+    assert!(split.migrated > 40, "the piston's particles crossed the cut ({} handed on)", split.migrated);
+    let rel = same_as_one_process("piston through the cut, 2 ranks", &one, &split);
+    assert!(rel < 1e-12, "energy budget {rel:e} of its total");
+    for file in ["dam_break_gate.ron", "paddle.ron"] {
+        let build = || common::build(file, &[]);
+        let one = run(build, 0, 600);
+        let split = run(build, 2, 600);
+        let rel = same_as_one_process(&format!("{file}, 2 ranks"), &one, &split);
+        assert!(rel < 1e-12, "{file}: energy budget {rel:e} of its total");
     }
 }

@@ -12,14 +12,14 @@ use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
 
 /// The plugins a decomposed run supports so far.
-pub const DECOMPOSED_PLUGINS: [&str; 6] = ["core", "water", "walls", "soil", "seepage", "hold"];
+pub const DECOMPOSED_PLUGINS: [&str; 7] = ["core", "water", "walls", "soil", "seepage", "hold", "inflow"];
 
 /// Why a simulation cannot be decomposed.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum DecomposeError {
     /// A plugin whose state is not yet exchanged between ranks.
     #[error(
-        "the scene needs the `{0}` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold)"
+        "the scene needs the `{0}` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold, inflow)"
     )]
     Plugin(&'static str),
     /// Something of the scene not yet exchanged between ranks.
@@ -67,9 +67,6 @@ impl<V: Vector> Simulation<V> {
         }
         if self.world.resource::<crate::services::output::OutputState>().dir.is_some() {
             return Err(DecomposeError::TooLate("it has an output folder"));
-        }
-        if self.world.query::<&crate::physics::walls::MovingWall<V>>().iter(&self.world).next().is_some() {
-            return Err(DecomposeError::Unsupported("moving walls"));
         }
         if self
             .world
@@ -129,7 +126,11 @@ impl<V: Vector> Simulation<V> {
         self.world.insert_resource(comm);
         self.schedule.add_systems(
             (
-                halo::exchange_halo::<V>.before(crate::ground::cache::build_cache::<V>),
+                // after the walls moved to this evaluation's time: the skin's test sees them
+                // where the list build does
+                halo::exchange_halo::<V>
+                    .after(crate::physics::walls::motion::move_walls::<V>)
+                    .before(crate::ground::cache::build_cache::<V>),
                 halo::mark_ghost_rows::<V>.after(crate::ground::cache::build_cache::<V>),
             )
                 .in_set(SphSet::Neighbours),

@@ -56,7 +56,7 @@ pub use scene::{
     MaterialSpec, ParticleSpec, ParticleWallSpec, RepulsiveWallSpec, Scene, SoilSpec, UserPlugins,
     WallMotionSpec, WaterSpec,
 };
-pub use sets::{ForcesSet, IntegrateSet, SphSet, StressSet};
+pub use sets::{ExtraForcesSet, ForcesSet, IntegrateSet, SphSet, StressSet};
 pub use simulation::{EndReason, Simulation, Summary};
 /// The vector type a scene is generic over (`DVec2` in 2D, `DVec3` in 3D), from terrasph-core.
 pub use terrasph_core::Vector;

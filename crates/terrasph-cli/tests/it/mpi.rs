@@ -137,6 +137,26 @@ fn two_ranks_write_the_frames_of_dry_and_saturated_soil_of_one_process_byte_for_
     assert_eq!(one_and_two_ranks("mpi-saturated", &saturated, None), 6, "frames 0 to 2, CSV and VTU");
 }
 
+/// The jet on saturated sand (its nozzle's exit on the cut: water born on both ranks) and
+/// the dam break under a rising gate: frames byte for byte, probes bit for bit but the sums.
+#[cfg(feature = "mpi")]
+#[test]
+fn two_ranks_write_the_frames_of_the_jet_and_the_gated_dam_break_of_one_process() {
+    let jet = scene("jet_saturated.ron", &["resolution.dx=0.01", "time.end=0.01", "output.every=0.005"]);
+    let sums: &[&str] = &[
+        "crater_eroded",
+        "crater_lifted",
+        "energy_water_kinetic",
+        "energy_water_potential",
+        "energy_soil_kinetic",
+        "energy_soil_potential",
+        "energy_brought_in",
+    ];
+    assert_eq!(one_and_two_ranks("mpi-jet", &jet, Some(sums)), 6, "frames 0 to 2, CSV and VTU");
+    let gate = scene("dam_break_gate.ron", &["time.end=0.05", "output.every=0.025"]);
+    assert_eq!(one_and_two_ranks("mpi-gate", &gate, None), 6, "frames 0 to 2, CSV and VTU");
+}
+
 #[cfg(feature = "mpi")]
 #[test]
 fn what_two_ranks_cannot_do_yet_is_refused_with_exit_2() {
@@ -147,12 +167,12 @@ fn what_two_ranks_cannot_do_yet_is_refused_with_exit_2() {
         a.extend(["--out".into(), dir.join("out").display().to_string(), "-q".into()]);
         mpirun(2, &a)
     };
-    let jet = run(scene("jet_dry.ron", &["resolution.dx=0.01", "probes=[]"]));
-    assert_exit(&jet, 2);
+    let bed = run(scene("water_on_sand.ron", &["time.end=0.01"]));
+    assert_exit(&bed, 2);
     assert!(
-        stderr(&jet).contains("cannot run over 2 ranks: the scene needs the `inflow` plugin, which a run over several ranks does not support yet"),
+        stderr(&bed).contains("cannot run over 2 ranks: the scene needs the `interface` plugin, which a run over several ranks does not support yet"),
         "{}",
-        stderr(&jet)
+        stderr(&bed)
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }

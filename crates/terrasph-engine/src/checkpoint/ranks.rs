@@ -80,7 +80,7 @@ pub enum MergeError {
 
 impl<V: Vector> Checkpoint<V> {
     /// One checkpoint from the shares of every rank, in rank order: the particles of all of
-    /// them (sorted by id, with their plugin values and references), the output bookkeeping of
+    /// them (sorted by id, with their plugin values, references and nozzle buffers), the output bookkeeping of
     /// rank 0's share (rank 0 writes the folder) and the run's global values (clock, energy
     /// budget, records), which every share holds alike.
     pub fn merge(shares: Vec<Checkpoint<V>>) -> Result<Checkpoint<V>, MergeError> {
@@ -117,6 +117,12 @@ impl<V: Vector> Checkpoint<V> {
         let neighbour_reference = all.iter().all(|c| c.neighbour_reference.is_some()).then(|| {
             rows.iter().map(|&(s, k)| all[s].neighbour_reference.as_ref().expect("checked")[k]).collect()
         });
+        if let Some(f) = whole.inflow.as_mut() {
+            // the nozzles' buffers: each share lists the buffer particles it owns
+            f.buffer
+                .extend(rest.iter().filter_map(|c| c.inflow.as_ref()).flat_map(|g| g.buffer.iter().copied()));
+            f.buffer.sort_unstable();
+        }
         whole.particles = particles;
         whole.plugin_fields = plugin_fields;
         whole.neighbour_reference = neighbour_reference;

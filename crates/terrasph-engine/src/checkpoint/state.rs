@@ -171,7 +171,7 @@ impl<V: Vector> Simulation<V> {
         let inflow = if self.world.contains_resource::<Inflows<V>>() {
             let mut buffer: Vec<(u64, u16)> = self
                 .world
-                .query::<(&ParticleId, &InNozzle)>()
+                .query_filtered::<(&ParticleId, &InNozzle), Without<Ghost>>()
                 .iter(&self.world)
                 .map(|(id, k)| (id.0, k.0))
                 .collect();

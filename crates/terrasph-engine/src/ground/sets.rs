@@ -46,6 +46,21 @@ pub enum ForcesSet {
     WriteBack,
 }
 
+/// The built-in plugins' forces within [`ForcesSet::Extra`], in this order: each adds to
+/// the cache's rates, and floating-point addition is not associative, so two of them on one
+/// particle (the seepage coupling and a repulsive wall on the bottom row of a saturated bed)
+/// must not swap when other systems join the schedule (a plugin, a decomposed run's halo):
+/// the order would change the last bits.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ExtraForcesSet {
+    /// The seepage coupling (drag and pore pressure).
+    Seepage,
+    /// The water–soil interface.
+    Interface,
+    /// Repulsive walls (Eq. 43).
+    Walls,
+}
+
 /// Ordered sub-stages of [`SphSet::Integrate`].
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum IntegrateSet {
@@ -92,6 +107,11 @@ pub fn configure_sets(schedule: &mut Schedule) {
     );
     schedule.configure_sets(
         (ForcesSet::Pairs, ForcesSet::Extra, ForcesSet::WriteBack).chain().in_set(SphSet::Forces),
+    );
+    schedule.configure_sets(
+        (ExtraForcesSet::Seepage, ExtraForcesSet::Interface, ExtraForcesSet::Walls)
+            .chain()
+            .in_set(ForcesSet::Extra),
     );
     schedule.configure_sets(
         (IntegrateSet::TimeStep, IntegrateSet::Update, IntegrateSet::Clock).chain().in_set(SphSet::Integrate),

@@ -263,8 +263,12 @@ impl CraterPart {
             }
         }
         let width = if first <= last { (last - first + 1) as f64 * dx } else { 0.0 };
-        // soil no longer in the scene (removed by an outlet) was eroded too
-        let eroded = (initial.mass - self.present).max(0.0) + self.displaced;
+        // soil no longer in the scene (removed by an outlet) was eroded too; a difference
+        // below 1e-9 of the soil's mass (far below one particle's) is the round-off of the
+        // two sums (over several ranks they are added in another order), not soil removed
+        let removed = initial.mass - self.present;
+        let removed = if removed > 1e-9 * initial.mass { removed } else { 0.0 };
+        let eroded = removed + self.displaced;
         CraterMeasure {
             depth: if depth.is_finite() { depth } else { f64::NAN },
             width,

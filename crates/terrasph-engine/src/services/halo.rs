@@ -96,6 +96,31 @@ impl Slabs {
     }
 }
 
+/// Whether this rank owns the point `x` (its slab holds it): every point in one process.
+/// For what every rank decides alike and only the owner does, such as where a nozzle's new
+/// particle is born.
+pub fn owns_point<V: Vector>(world: &World, x: V) -> bool {
+    match (world.get_resource::<Halo<V>>(), world.get_resource::<Comm>()) {
+        (Some(h), Some(c)) => {
+            let x = world.resource::<ParticleCache<V>>().grid.wrap(x);
+            h.slabs.owner(x.get(h.slabs.axis)) == c.rank()
+        }
+        _ => true,
+    }
+}
+
+/// Records of `per` numbers each from every rank (this rank's `mine`, sorted by id), in
+/// the order of their first number, a particle id's bits (`f64::from_bits`): for the sums
+/// that one process adds particle by particle in id order, added so here too. `mine`
+/// itself in one process.
+pub fn gather_by_id(comm: Option<&Comm>, mine: Vec<f64>, per: usize) -> Vec<f64> {
+    let Some(comm) = comm else { return mine };
+    let all: Vec<f64> = comm.gather_f64(&mine).into_iter().flatten().collect();
+    let mut rows: Vec<&[f64]> = all.chunks_exact(per).collect();
+    rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    rows.concat()
+}
+
 /// The decomposition of this rank (inserted by `Simulation::decompose`).
 #[derive(Resource, Debug)]
 pub struct Halo<V: Vector> {

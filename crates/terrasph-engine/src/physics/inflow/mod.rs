@@ -200,6 +200,18 @@ impl<V: Vector> SphPlugin<V> for InflowPlugin<V> {
         world.get_resource_or_insert_with(series::FlowSeries::default);
         // Particles come and go: the energy budget sums in the cache's order (see energy.rs).
         world.insert_resource(crate::services::energy::EnergySumOrder::Cache);
+        // a buffer particle's nozzle goes with it to other ranks (a ghost released since
+        // keeps the marker until the next rebuild: only owned particles are driven)
+        crate::services::halo::add_halo_field(
+            world,
+            crate::services::checkpoint_fields::CheckpointField {
+                name: "inflow.in_nozzle",
+                read: |w, e| w.get::<InNozzle>(e).map(|k| f64::from(k.0)),
+                write: |w, e, k| {
+                    w.entity_mut(e).insert(InNozzle(k as u16));
+                },
+            },
+        );
         let outlets: Vec<Outlet<V>> = world.resource::<Inflows<V>>().outlets.clone();
         if !outlets.is_empty() {
             world.insert_resource(crate::services::watchdog::OutletHook::<V> {

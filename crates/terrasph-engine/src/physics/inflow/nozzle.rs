@@ -268,7 +268,9 @@ impl<V: Vector> Nozzle<V> {
 /// the jet's velocity: their acceleration and density rate are set to zero and their velocity
 /// to V d (Tafuni et al. 2018, §3: buffer particles have prescribed velocity). In the last
 /// evaluation of the step, the work of the force that does this, −m aⁿ·V Δt per particle, is
-/// added to the nozzle's `work` and to [`EnergyBudget::brought_in`] (summed in id order).
+/// added to the nozzle's `work` and to [`EnergyBudget::brought_in`] (summed in id order; in a
+/// decomposed run each rank drives the buffer particles it owns, and the work of every
+/// rank's is added in id order).
 /// Reads InNozzle, ParticleId, Mass, the clock, the stage, [`super::Inflows`]; writes
 /// Acceleration, DensityRate, Velocity, HalfVelocity, the nozzles' work, the budget.
 #[allow(clippy::type_complexity)]
@@ -277,15 +279,19 @@ pub fn drive_nozzle_buffer<V: Vector>(
     stage: Option<Res<StepStage>>,
     mut inflows: ResMut<super::Inflows<V>>,
     mut budget: ResMut<EnergyBudget>,
-    mut query: Query<(
-        &InNozzle,
-        &ParticleId,
-        &Mass,
-        &mut Acceleration<V>,
-        &mut DensityRate,
-        &mut Velocity<V>,
-        &mut HalfVelocity<V>,
-    )>,
+    mut query: Query<
+        (
+            &InNozzle,
+            &ParticleId,
+            &Mass,
+            &mut Acceleration<V>,
+            &mut DensityRate,
+            &mut Velocity<V>,
+            &mut HalfVelocity<V>,
+        ),
+        Without<crate::ground::components::Ghost>,
+    >,
+    comm: Option<Res<crate::ground::comm::Comm>>,
 ) {
     let last = stage.is_none_or(|s| s.is_last());
     let mut work: Vec<(u64, u16, f64)> = Vec::new();
@@ -300,9 +306,13 @@ pub fn drive_nozzle_buffer<V: Vector>(
         v.0 = vel;
         vh.0 = vel;
     }
+    if !last {
+        return;
+    }
     work.sort_unstable_by_key(|w| w.0);
-    for (_, k, w) in work {
-        inflows.nozzles[k as usize].work += w;
-        budget.brought_in += w;
+    let mine = work.iter().flat_map(|&(id, k, w)| [f64::from_bits(id), k as f64, w]).collect();
+    for r in crate::services::halo::gather_by_id(comm.as_deref(), mine, 3).chunks_exact(3) {
+        inflows.nozzles[r[1] as usize].work += r[2];
+        budget.brought_in += r[2];
     }
 }

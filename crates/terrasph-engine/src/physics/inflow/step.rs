@@ -2,10 +2,12 @@
 //! left a nozzle, add new rows of jet and reservoir water.
 
 use super::{InNozzle, Inflows};
+use crate::ground::comm::Comm;
 use crate::ground::components::*;
 use crate::ground::config::{RunStatus, SimClock, SimConfig};
 use crate::ground::materials::MaterialRegistry;
 use crate::services::energy::{EnergyBudget, StoredEnergies, stored_energy, stored_models};
+use crate::services::halo::{gather_by_id, owns_point};
 use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
 
@@ -19,6 +21,11 @@ use terrasph_core::Vector;
 ///    [`EnergyBudget::brought_in`];
 /// 3. reservoirs: a row at rest on top of the water when the surface is more than dx below the
 ///    level.
+///
+/// In a decomposed run each rank removes and releases the particles it owns, and the
+/// counts and energies of every rank's are added in id order (the bits of one process);
+/// every rank advances the emitters alike, spawns the new particles born in its slab (the
+/// ids of one process) and reads a reservoir's surface as the highest over the ranks.
 ///
 /// Reads the clock, the config, the materials and every particle component; writes
 /// [`Inflows`], the budget, and spawns and despawns particles.
@@ -35,9 +42,10 @@ pub fn inflow_outflow_step<V: Vector>(world: &mut World) {
     let registry = world.resource::<MaterialRegistry>().clone();
     let models = stored_models(&registry, world.get_resource::<StoredEnergies>());
     let mut budget = *world.resource::<EnergyBudget>();
+    let comm = world.get_resource::<Comm>().cloned();
     // 1. Outlets.
     if !inflows.outlets.is_empty() {
-        let mut q = world.query::<(
+        let mut q = world.query_filtered::<(
             Entity,
             &ParticleId,
             &MaterialId,
@@ -48,7 +56,7 @@ pub fn inflow_outflow_step<V: Vector>(world: &mut World) {
             &Density,
             &Pressure,
             &Stress,
-        )>();
+        ), Without<Ghost>>();
         let mut gone: Vec<(u64, Entity, usize, f64, [f64; 3])> = q
             .iter(world)
             .filter(|r| !registry.get(*r.2).boundary)
@@ -61,28 +69,37 @@ pub fn inflow_outflow_step<V: Vector>(world: &mut World) {
             })
             .collect();
         gone.sort_unstable_by_key(|r| r.0);
-        for (_, e, k, m, [kinetic, stored, potential]) in gone {
+        let mine =
+            gone.iter().flat_map(|&(id, _, k, m, [a, b, c])| [f64::from_bits(id), k as f64, m, a, b, c]);
+        for r in gather_by_id(comm.as_ref(), mine.collect(), 6).chunks_exact(6) {
+            let (k, m, [kinetic, stored, potential]) = (r[1] as usize, r[2], [r[3], r[4], r[5]]);
             let energy = kinetic + stored + potential;
             inflows.outlets[k].removed.add(m, energy);
             budget.taken_out += energy;
             budget.kinetic -= kinetic;
             budget.elastic -= stored;
             budget.potential -= potential;
+        }
+        for (_, e, ..) in gone {
             world.despawn(e);
         }
     }
     // 2. Nozzles: release, then new rows.
     if !inflows.nozzles.is_empty() {
-        let mut q = world.query::<(Entity, &ParticleId, &InNozzle, &Position<V>, &Mass)>();
+        let mut q =
+            world.query_filtered::<(Entity, &ParticleId, &InNozzle, &Position<V>, &Mass), Without<Ghost>>();
         let mut out: Vec<(u64, Entity, u16, f64)> = q
             .iter(world)
             .filter(|(_, _, k, x, _)| inflows.nozzles.get(k.0 as usize).is_some_and(|n| n.past_exit(x.0)))
             .map(|(e, id, k, _, m)| (id.0, e, k.0, m.0))
             .collect();
         out.sort_unstable_by_key(|r| r.0);
-        for (_, e, k, m) in out {
-            let n = &mut inflows.nozzles[k as usize];
+        let mine = out.iter().flat_map(|&(id, _, k, m)| [f64::from_bits(id), k as f64, m]);
+        for r in gather_by_id(comm.as_ref(), mine.collect(), 3).chunks_exact(3) {
+            let (n, m) = (&mut inflows.nozzles[r[1] as usize], r[2]);
             n.released.add(m, 0.5 * m * n.speed * n.speed);
+        }
+        for (_, e, ..) in out {
             world.entity_mut(e).remove::<InNozzle>();
         }
         let mut births = Vec::new();
@@ -94,10 +111,12 @@ pub fn inflow_outflow_step<V: Vector>(world: &mut World) {
                 for x in n.row(offset).collect::<Vec<_>>() {
                     let id = inflows.next_id;
                     inflows.next_id += 1;
-                    births.push((
-                        ParticleBundle::new(id, n.material, x, vel, n.mass, n.rho0),
-                        InNozzle(k as u16),
-                    ));
+                    if owns_point(world, x) {
+                        births.push((
+                            ParticleBundle::new(id, n.material, x, vel, n.mass, n.rho0),
+                            InNozzle(k as u16),
+                        ));
+                    }
                     n.emitted.add(n.mass, kinetic);
                     budget.brought_in += kinetic;
                     budget.kinetic += kinetic;
@@ -122,12 +141,25 @@ pub fn inflow_outflow_step<V: Vector>(world: &mut World) {
                 }
             }
         }
+        if let Some(comm) = &comm {
+            // the highest over the ranks (each holds its own water and its ghosts)
+            let mine: Vec<f64> = tops.iter().map(|t| t.unwrap_or(f64::NEG_INFINITY)).collect();
+            for other in comm.gather_f64(&mine) {
+                for (top, o) in tops.iter_mut().zip(other) {
+                    if o.is_finite() {
+                        *top = Some(top.map_or(o, |tp: f64| tp.max(o)));
+                    }
+                }
+            }
+        }
         let mut births = Vec::new();
         for (r, top) in inflows.reservoirs.iter_mut().zip(tops) {
             for x in r.refill(top) {
                 let id = inflows.next_id;
                 inflows.next_id += 1;
-                births.push(ParticleBundle::new(id, r.material, x, V::ZERO, r.mass, r.rho0));
+                if owns_point(world, x) {
+                    births.push(ParticleBundle::new(id, r.material, x, V::ZERO, r.mass, r.rho0));
+                }
                 r.emitted.add(r.mass, 0.0);
                 budget.scale += r.mass * g.length() * r.dx;
             }

@@ -16,7 +16,7 @@ pub mod pass;
 pub mod setup;
 
 use crate::ground::plugin::SphPlugin;
-use crate::ground::sets::ForcesSet;
+use crate::ground::sets::ExtraForcesSet;
 use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
 
@@ -56,6 +56,6 @@ impl<V: Vector> SphPlugin<V> for InterfacePlugin {
     }
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
         world.insert_resource(self.materials.clone());
-        schedule.add_systems(pass::interface_forces::<V>.in_set(ForcesSet::Extra));
+        schedule.add_systems(pass::interface_forces::<V>.in_set(ExtraForcesSet::Interface));
     }
 }

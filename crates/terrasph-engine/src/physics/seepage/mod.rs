@@ -28,7 +28,7 @@ pub mod hold;
 pub mod setup;
 
 use crate::ground::plugin::SphPlugin;
-use crate::ground::sets::{ForcesSet, IntegrateSet};
+use crate::ground::sets::{ExtraForcesSet, IntegrateSet};
 use bevy_ecs::prelude::*;
 use std::collections::BTreeMap;
 use terrasph_core::{SeepageParams, Vector};
@@ -90,7 +90,7 @@ impl<V: Vector> SphPlugin<V> for SeepagePlugin<V> {
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
         world.insert_resource(self.materials.clone());
         world.init_resource::<coupling::PoreCouplingStats>();
-        schedule.add_systems(coupling::seepage_coupling::<V>.in_set(ForcesSet::Extra));
+        schedule.add_systems(coupling::seepage_coupling::<V>.in_set(ExtraForcesSet::Seepage));
     }
 }
 

@@ -24,7 +24,7 @@ pub mod setup;
 pub mod torque;
 
 use crate::ground::plugin::SphPlugin;
-use crate::ground::sets::{ForcesSet, IntegrateSet, SphSet, StressSet};
+use crate::ground::sets::{ExtraForcesSet, IntegrateSet, SphSet, StressSet};
 use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
 
@@ -64,7 +64,7 @@ impl<V: Vector> SphPlugin<V> for WallPlugin<V> {
             schedule.add_systems(particles::extrapolate_wall_state::<V>.in_set(StressSet::Boundary));
         }
         if world.get_resource::<RepulsiveWalls<V>>().is_some_and(|w| !w.segments.is_empty()) {
-            schedule.add_systems(repulsive::repulsive_walls::<V>.in_set(ForcesSet::Extra));
+            schedule.add_systems(repulsive::repulsive_walls::<V>.in_set(ExtraForcesSet::Walls));
         }
         use crate::physics::integrator::last_stage;
         schedule.add_systems(
@@ -75,6 +75,33 @@ impl<V: Vector> SphPlugin<V> for WallPlugin<V> {
                 .before(crate::services::watchdog::energy_watchdog),
         );
         if world.contains_resource::<WallMotions<V>>() {
+            // a moving wall particle's motion and rest position go with it between ranks
+            use crate::services::checkpoint_fields::CheckpointField;
+            let fields = [
+                CheckpointField {
+                    name: "walls.motion",
+                    read: motion::read_motion::<V>,
+                    write: motion::write_motion::<V>,
+                },
+                CheckpointField {
+                    name: "walls.rest.x",
+                    read: motion::read_rest::<V, 0>,
+                    write: motion::write_rest::<V, 0>,
+                },
+                CheckpointField {
+                    name: "walls.rest.y",
+                    read: motion::read_rest::<V, 1>,
+                    write: motion::write_rest::<V, 1>,
+                },
+                CheckpointField {
+                    name: "walls.rest.z",
+                    read: motion::read_rest::<V, 2>,
+                    write: motion::write_rest::<V, 2>,
+                },
+            ];
+            for f in fields.into_iter().take(1 + V::DIM) {
+                crate::services::halo::add_halo_field(world, f);
+            }
             schedule.add_systems(
                 motion::move_walls::<V>
                     .in_set(SphSet::Neighbours)

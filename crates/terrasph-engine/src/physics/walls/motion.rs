@@ -198,17 +198,56 @@ pub fn moving_wall_work<V: Vector>(
     cache: Res<crate::ground::cache::ParticleCache<V>>,
     probes: Res<ProbeSet<V>>,
     mut budget: ResMut<crate::services::energy::EnergyBudget>,
+    comm: Option<Res<crate::ground::comm::Comm>>,
 ) {
     let lag = stage.as_deref().map_or(1.0, |s| s.cache_lag());
     let t = clock.time - lag * clock.dt;
+    // each motion's F·ḋ and τ·ω (this rank's own particles in a decomposed run)
+    let mut power = Vec::with_capacity(2 * motions.motions.len());
     for (m, &wall) in motions.motions.iter().zip(&motions.wall_of_motion) {
         let u = m.velocity(t);
-        if u != V::ZERO {
-            budget.brought_in -= probes.wall_force(&cache, wall).dot(u) * clock.dt;
+        power.push(if u != V::ZERO { probes.wall_force(&cache, wall).dot(u) } else { 0.0 });
+        power.push(match m.pose(t).turn.filter(|r| r.omega != 0.0) {
+            Some(turn) => (turn.axis * turn.omega).dot(super::torque::wall_torque(
+                &cache,
+                &probes,
+                wall,
+                turn.centre + m.offset(t),
+            )),
+            None => 0.0,
+        });
+    }
+    if let Some(comm) = comm {
+        // every rank's, added in rank order (the same bits on every rank)
+        power = comm.sum_f64(&power);
+    }
+    for p in power {
+        if p != 0.0 {
+            budget.brought_in -= p * clock.dt;
         }
-        if let Some(turn) = m.pose(t).turn.filter(|r| r.omega != 0.0) {
-            let tau = super::torque::wall_torque(&cache, &probes, wall, turn.centre + m.offset(t));
-            budget.brought_in -= (turn.axis * turn.omega).dot(tau) * clock.dt;
-        }
+    }
+}
+
+/// A moving wall particle's motion index, as a halo field (`services::halo`): it goes with
+/// the particle to the rank it moves to, and with its ghosts.
+pub fn read_motion<V: Vector>(world: &World, e: Entity) -> Option<f64> {
+    world.get::<MovingWall<V>>(e).map(|m| f64::from(m.motion))
+}
+
+/// Writes [`read_motion`]'s value back (the rest position follows in [`write_rest`]).
+pub fn write_motion<V: Vector>(world: &mut World, e: Entity, k: f64) {
+    let rest = world.get::<MovingWall<V>>(e).map_or(V::ZERO, |m| m.rest);
+    world.entity_mut(e).insert(MovingWall { motion: k as u16, rest });
+}
+
+/// Axis `A` of a moving wall particle's rest position \[m\], as a halo field.
+pub fn read_rest<V: Vector, const A: usize>(world: &World, e: Entity) -> Option<f64> {
+    world.get::<MovingWall<V>>(e).map(|m| m.rest.get(A))
+}
+
+/// Writes [`read_rest`]'s value back.
+pub fn write_rest<V: Vector, const A: usize>(world: &mut World, e: Entity, x: f64) {
+    if let Some(mut m) = world.get_mut::<MovingWall<V>>(e) {
+        m.rest.set(A, x);
     }
 }

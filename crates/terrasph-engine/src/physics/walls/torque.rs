@@ -34,9 +34,10 @@ fn torque<V: Vector, K: Kernel>(
     let fluid = |i: usize| !cache.materials[cache.mat[i] as usize].boundary;
     let s2 = kernel.support() * kernel.support();
     let mut tau = DVec3::ZERO;
+    // a decomposed run's own particles only (its ghosts are their owners' to count)
     for &w in &cache.boundary {
         let w = w as usize;
-        if set.wall_of_id.get(cache.id[w] as usize).copied() != Some(wall as u16) {
+        if cache.is_ghost(w) || set.wall_of_id.get(cache.id[w] as usize).copied() != Some(wall as u16) {
             continue;
         }
         let pw = cache.p[w] / (cache.rho[w] * cache.rho[w]);
@@ -56,7 +57,7 @@ fn torque<V: Vector, K: Kernel>(
     }
     for s in set.repulsive.iter().filter(|s| s.wall == wall) {
         for i in 0..cache.len() {
-            if fluid(i) {
+            if fluid(i) && !cache.is_ghost(i) {
                 let f = s.accel(cache.pos[i]) * (-cache.mass[i]);
                 tau += (cache.pos[i] - centre).to3().cross(f.to3());
             }
