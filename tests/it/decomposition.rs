@@ -169,11 +169,23 @@ fn a_saturated_column_on_two_thread_ranks_is_bit_identical_to_one_process() {
 #[test]
 fn a_scene_with_what_ranks_do_not_exchange_yet_is_refused_by_name() {
     let comm = || Comm(Arc::new(ThreadComm::group(1).remove(0)));
-    let mut bed = common::build("water_on_sand.ron", &[]);
-    assert_eq!(bed.decompose(comm()), Err(DecomposeError::Plugin("interface")));
+    /// A plugin of the user's, whose state the ranks would not know to exchange.
+    #[derive(Debug)]
+    struct Tracer;
+    impl terrasph::engine::ground::plugin::SphPlugin<DVec2> for Tracer {
+        fn name(&self) -> &'static str {
+            "tracer"
+        }
+        fn build(&self, _: &mut bevy_ecs::world::World, _: &mut bevy_ecs::schedule::Schedule) {}
+    }
+    let s = common::load("dam_break.ron", &["resolution.dx=0.0073"]);
+    let mut scene = terrasph::engine::from_scenario::scene_from_scenario(&s).unwrap();
+    scene.add_plugin(Tracer);
+    let mut traced = scene.build().unwrap();
+    assert_eq!(traced.decompose(comm()), Err(DecomposeError::Plugin("tracer")));
     assert_eq!(
-        DecomposeError::Plugin("interface").to_string(),
-        "the scene needs the `interface` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold, inflow)"
+        DecomposeError::Plugin("tracer").to_string(),
+        "the scene needs the `tracer` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold, inflow, interface)"
     );
     let mut twice = common::build("dam_break.ron", &["resolution.dx=0.0073", "probes=[]"]);
     twice.decompose(comm()).unwrap();
@@ -551,6 +563,19 @@ fn moving_walls_on_two_thread_ranks_are_bit_identical_to_one_process() {
         let build = || common::build(file, &[]);
         let one = run(build, 0, 600);
         let split = run(build, 2, 600);
+        let rel = same_as_one_process(&format!("{file}, 2 ranks"), &one, &split);
+        assert!(rel < 1e-12, "{file}: energy budget {rel:e} of its total");
+    }
+}
+
+/// Water on an impermeable sand bed and a submerged slope: the water–soil interface's pair
+/// pass (the soil side at the water's pressure extrapolated to it) over two ranks.
+#[test]
+fn the_water_soil_interface_on_two_thread_ranks_is_bit_identical_to_one_process() {
+    for (file, steps) in [("water_on_sand.ron", 600), ("submerged_slope.ron", 300)] {
+        let build = || common::build(file, &[]);
+        let one = run(build, 0, steps);
+        let split = run(build, 2, steps);
         let rel = same_as_one_process(&format!("{file}, 2 ranks"), &one, &split);
         assert!(rel < 1e-12, "{file}: energy budget {rel:e} of its total");
     }

@@ -12,14 +12,15 @@ use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
 
 /// The plugins a decomposed run supports so far.
-pub const DECOMPOSED_PLUGINS: [&str; 7] = ["core", "water", "walls", "soil", "seepage", "hold", "inflow"];
+pub const DECOMPOSED_PLUGINS: [&str; 8] =
+    ["core", "water", "walls", "soil", "seepage", "hold", "inflow", "interface"];
 
 /// Why a simulation cannot be decomposed.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum DecomposeError {
     /// A plugin whose state is not yet exchanged between ranks.
     #[error(
-        "the scene needs the `{0}` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold, inflow)"
+        "the scene needs the `{0}` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold, inflow, interface)"
     )]
     Plugin(&'static str),
     /// Something of the scene not yet exchanged between ranks.

@@ -167,12 +167,19 @@ fn what_two_ranks_cannot_do_yet_is_refused_with_exit_2() {
         a.extend(["--out".into(), dir.join("out").display().to_string(), "-q".into()]);
         mpirun(2, &a)
     };
-    let bed = run(scene("water_on_sand.ron", &["time.end=0.01"]));
-    assert_exit(&bed, 2);
+    // the heat plugin keeps a temperature per particle, which ranks do not exchange yet
+    let text = std::fs::read_to_string(assets().join("hydrostatic.ron")).unwrap();
+    let end = text.rfind(')').unwrap();
+    let heat = r#"plugins: { "heat": (materials: { "water": (conductivity: 0.6, heat_capacity: 4180.0, initial: 293.15) }) },"#;
+    let file = dir.join("heated.ron");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(&file, format!("{}{heat}\n{}", &text[..end], &text[end..])).unwrap();
+    let heated = run(vec![file.display().to_string(), "--set".into(), "time.end=0.01".into()]);
+    assert_exit(&heated, 2);
     assert!(
-        stderr(&bed).contains("cannot run over 2 ranks: the scene needs the `interface` plugin, which a run over several ranks does not support yet"),
+        stderr(&heated).contains("cannot run over 2 ranks: the scene needs the `heat` plugin, which a run over several ranks does not support yet"),
         "{}",
-        stderr(&bed)
+        stderr(&heated)
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
