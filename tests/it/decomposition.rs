@@ -580,3 +580,43 @@ fn the_water_soil_interface_on_two_thread_ranks_is_bit_identical_to_one_process(
         assert!(rel < 1e-12, "{file}: energy budget {rel:e} of its total");
     }
 }
+
+/// Re-cutting the slabs by measured cost moves particles between ranks and changes no
+/// answer: with a threshold of 0 every check re-cuts (any difference in the ranks' compute
+/// times), and the dam break on two ranks is still one process's, bit for bit.
+#[test]
+fn re_cutting_the_slabs_by_cost_leaves_the_answers_unchanged() {
+    let build = dam_break(&[]);
+    let one = run(&build, 0, 1000);
+    let threads = |c: ThreadComm| {
+        let mut sim = build();
+        sim.decompose(Comm(Arc::new(c))).unwrap();
+        sim.set_rebalance(Some(terrasph::engine::services::halo::Rebalance { threshold: 0.0, every: 1 }));
+        common::with_threads(1, || (0..1000).for_each(|_| sim.step().unwrap()));
+        let (recuts, migrated) = {
+            let h = sim.world.resource::<Halo<DVec2>>();
+            (h.recuts, h.migrated)
+        };
+        (bits(&mut sim), recuts, migrated)
+    };
+    let all: Vec<_> = std::thread::scope(|s| {
+        let hs: Vec<_> = ThreadComm::group(2).into_iter().map(|c| s.spawn(|| threads(c))).collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let (got, recuts, _) = &all[0];
+    let migrated: u64 = all.iter().map(|a| a.2).sum();
+    eprintln!("2 ranks re-cut {recuts} times by cost, {migrated} particles handed on");
+    assert!(*recuts > 0, "the slabs were re-cut");
+    assert!(got == &one.bits, "re-cut by cost, the dam break differs from one process");
+}
+
+#[test]
+fn slabs_by_cost_put_each_rank_the_same_cost() {
+    use terrasph::engine::services::halo::Slabs;
+    // cost 3 in the bin [0, 1), 1 in [1, 2): two ranks cut where 2 of the 4 lie, at 2/3
+    let s = Slabs::by_cost(0, 0.0, 2.0, &[3.0, 1.0], 2, None).unwrap();
+    assert!((s.cuts[0] - 2.0 / 3.0).abs() < 1e-12, "half of the cost, 4 of 8, lies below 2/3: {:?}", s.cuts);
+    let even = Slabs::by_cost(1, 0.0, 4.0, &[1.0; 4], 4, None).unwrap();
+    assert_eq!(even.cuts, vec![1.0, 2.0, 3.0]);
+    assert_eq!(Slabs::by_cost(0, 0.0, 1.0, &[0.0; 4], 2, None), None, "no cost, no cut");
+}

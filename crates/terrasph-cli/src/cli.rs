@@ -149,6 +149,11 @@ pub struct RunArgs {
     /// (the newest two are kept).
     #[arg(long, value_name = "T", value_parser = positive_seconds)]
     pub checkpoint_every: Option<f64>,
+    /// Over MPI ranks: re-cut the slabs when the slowest rank's compute time exceeds the
+    /// ranks' mean by more than FRACTION (compared every 4 list rebuilds); `off` keeps the
+    /// first cut. The answers are the same on any cut.
+    #[arg(long, value_name = "FRACTION", default_value = "0.1", value_parser = rebalancing)]
+    pub rebalance: Rebalancing,
     /// Continue the run in DIR (its output folder) from its newest checkpoint; the result
     /// is bit for bit that of an uninterrupted run.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario_file", "set", "preset", "out"])]
@@ -226,6 +231,28 @@ fn positive_seconds(s: &str) -> Result<f64, String> {
         Ok(t) if t.is_finite() && t > 0.0 => Ok(t),
         Ok(t) => Err(format!("{t} is not a positive number of seconds")),
         Err(e) => Err(format!("`{s}` is not a number: {e}")),
+    }
+}
+
+/// The `--rebalance` threshold (None: `off`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rebalancing(pub Option<f64>);
+
+fn rebalancing(s: &str) -> Result<Rebalancing, String> {
+    if s.trim() == "off" {
+        return Ok(Rebalancing(None));
+    }
+    match s.trim().parse::<f64>() {
+        Ok(f) if f.is_finite() && f >= 0.0 => Ok(Rebalancing(Some(f))),
+        Ok(f) => Err(format!("{f} is not a fraction of at least 0 (or `off`)")),
+        Err(e) => Err(format!("`{s}` is not a number or `off`: {e}")),
+    }
+}
+
+impl Rebalancing {
+    /// The engine's setting: the threshold, compared every 4 rebuilds.
+    pub fn setting(self) -> Option<terrasph_engine::services::halo::Rebalance> {
+        self.0.map(|threshold| terrasph_engine::services::halo::Rebalance { threshold, every: 4 })
     }
 }
 

@@ -58,6 +58,7 @@ fn resume_in<V: CliDimension>(
         sim.decompose_into(ranks.comm.clone(), manifest.as_ref().map(|m| m.slabs()))
             .with_context(|| format!("{}: cannot resume over {} ranks", path.display(), ranks.size))
             .map_err(CliError::bad_input)?;
+        sim.set_rebalance(args.rebalance.setting());
         if ranks.rank != 0 {
             if sim.any_rank(false) {
                 return Err(CliError::bad_input(anyhow::anyhow!(

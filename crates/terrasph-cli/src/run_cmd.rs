@@ -46,6 +46,7 @@ fn run_in<V: CliDimension>(
         sim.decompose(ranks.comm.clone())
             .with_context(|| format!("{}: cannot run over {} ranks", path.display(), ranks.size))
             .map_err(CliError::bad_input)?;
+        sim.set_rebalance(args.rebalance.setting());
         if ranks.rank != 0 {
             return run_other_rank(&mut sim, ranks, plan, &dir, args.checkpoint_every);
         }

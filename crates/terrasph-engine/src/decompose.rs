@@ -124,7 +124,10 @@ impl<V: Vector> Simulation<V> {
                 self.world.insert_resource(Halo::<V>::new(slabs, width));
             }
         }
-        self.world.insert_resource(comm);
+        // the communicator clocked, so a rank's compute time can be told from its waits
+        let clocked = std::sync::Arc::new(crate::ground::comm::Clocked::new(comm.0.clone()));
+        self.world.insert_resource(Comm(clocked.clone()));
+        self.world.insert_resource(crate::ground::comm::CommClock(clocked));
         self.schedule.add_systems(
             (
                 // after the walls moved to this evaluation's time: the skin's test sees them
@@ -159,6 +162,17 @@ impl<V: Vector> Simulation<V> {
     pub fn owned_count(&self) -> usize {
         let mut q = self.world.try_query_filtered::<(), (With<ParticleId>, Without<Ghost>)>();
         q.as_mut().map_or(0, |q| q.iter(&self.world).count())
+    }
+
+    /// Re-cut the slabs by measured cost (`None`: never): at every `every`-th list rebuild
+    /// the ranks compare their compute times since the last check, and when the slowest
+    /// exceeds the mean by more than `threshold` the cuts move so that each slab holds about
+    /// as much cost (services::halo). The answers do not change: they are one process's on
+    /// any cut. No effect in one process.
+    pub fn set_rebalance(&mut self, rebalance: Option<crate::services::halo::Rebalance>) {
+        if let Some(mut h) = self.world.get_resource_mut::<Halo<V>>() {
+            h.rebalance = rebalance;
+        }
     }
 
     /// The slabs of a decomposed run (None in one process).

@@ -71,6 +71,64 @@ impl Comm {
     }
 }
 
+/// A communicator that clocks its calls: the wall time this rank spent in them, waiting for
+/// the slower ranks included (`Simulation::decompose` wraps the given one in it, so a rank's
+/// compute time is its wall time less this; the re-balancing of `services::halo` compares
+/// the ranks' compute times).
+pub struct Clocked {
+    inner: Arc<dyn Communicator>,
+    nanos: std::sync::atomic::AtomicU64,
+}
+
+impl std::fmt::Debug for Clocked {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Clocked(rank {} of {}, {} s in calls)", self.rank(), self.size(), self.seconds())
+    }
+}
+
+impl Clocked {
+    /// `inner`, clocked.
+    pub fn new(inner: Arc<dyn Communicator>) -> Self {
+        Clocked { inner, nanos: std::sync::atomic::AtomicU64::new(0) }
+    }
+    /// Seconds spent in calls so far.
+    pub fn seconds(&self) -> f64 {
+        self.nanos.load(std::sync::atomic::Ordering::Relaxed) as f64 * 1e-9
+    }
+    fn clock<T>(&self, f: impl FnOnce() -> T) -> T {
+        let t = std::time::Instant::now();
+        let out = f();
+        let ns = u64::try_from(t.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        self.nanos.fetch_add(ns, std::sync::atomic::Ordering::Relaxed);
+        out
+    }
+}
+
+impl Communicator for Clocked {
+    fn rank(&self) -> usize {
+        self.inner.rank()
+    }
+    fn size(&self) -> usize {
+        self.inner.size()
+    }
+    fn exchange(&self, sends: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
+        self.clock(|| self.inner.exchange(sends))
+    }
+    fn all_gather(&self, bytes: &[u8]) -> Vec<Vec<u8>> {
+        self.clock(|| self.inner.all_gather(bytes))
+    }
+}
+
+/// The clock of a decomposed run's communicator (a resource beside [`Comm`]).
+#[derive(Resource, Clone)]
+pub struct CommClock(pub Arc<Clocked>);
+
+impl std::fmt::Debug for CommClock {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "CommClock({} s)", self.0.seconds())
+    }
+}
+
 /// Ranks as threads of one process: [`ThreadComm::group`] makes `n` communicators that
 /// exchange through shared memory, one for each thread that runs a rank. A rank blocks in
 /// each call until every rank has made it, so give each rank's thread its own rayon pool.
