@@ -591,10 +591,7 @@ fn re_cutting_the_slabs_by_cost_leaves_the_answers_unchanged() {
     let threads = |c: ThreadComm| {
         let mut sim = build();
         sim.decompose(Comm(Arc::new(c))).unwrap();
-        sim.set_rebalance(Some(terrasph::engine::services::rebalance::Rebalance {
-            threshold: 0.0,
-            every: 1,
-        }));
+        sim.set_rebalance(Some(terrasph::engine::services::halo::Rebalance { threshold: 0.0, every: 1 }));
         common::with_threads(1, || (0..1000).for_each(|_| sim.step().unwrap()));
         let (recuts, migrated) = {
             let h = sim.world.resource::<Halo<DVec2>>();

@@ -251,8 +251,8 @@ fn rebalancing(s: &str) -> Result<Rebalancing, String> {
 
 impl Rebalancing {
     /// The engine's setting: the threshold, compared every 4 rebuilds.
-    pub fn setting(self) -> Option<terrasph_engine::services::rebalance::Rebalance> {
-        self.0.map(|threshold| terrasph_engine::services::rebalance::Rebalance { threshold, every: 4 })
+    pub fn setting(self) -> Option<terrasph_engine::services::halo::Rebalance> {
+        self.0.map(|threshold| terrasph_engine::services::halo::Rebalance { threshold, every: 4 })
     }
 }
 

@@ -167,9 +167,9 @@ impl<V: Vector> Simulation<V> {
     /// Re-cut the slabs by measured cost (`None`: never): at every `every`-th list rebuild
     /// the ranks compare their compute times since the last check, and when the slowest
     /// exceeds the mean by more than `threshold` the cuts move so that each slab holds about
-    /// as much cost (services::rebalance). The answers do not change: they are one process's on
+    /// as much cost (services::halo). The answers do not change: they are one process's on
     /// any cut. No effect in one process.
-    pub fn set_rebalance(&mut self, rebalance: Option<crate::services::rebalance::Rebalance>) {
+    pub fn set_rebalance(&mut self, rebalance: Option<crate::services::halo::Rebalance>) {
         if let Some(mut h) = self.world.get_resource_mut::<Halo<V>>() {
             h.rebalance = rebalance;
         }

@@ -14,5 +14,4 @@ pub mod output;
 pub mod output_hooks;
 pub mod per_material;
 pub mod probes;
-pub mod rebalance;
 pub mod watchdog;
