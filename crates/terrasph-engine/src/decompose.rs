@@ -120,7 +120,7 @@ impl<V: Vector> Simulation<V> {
                     .filter(|(_, x)| slabs.owner(x.get(slabs.axis)) == comm.rank())
                     .map(|p| p.0)
                     .collect();
-                halo::keep_in_id_order::<V>(&mut self.world, &mine);
+                crate::services::halo_record::keep_in_id_order::<V>(&mut self.world, &mine);
                 self.world.insert_resource(Halo::<V>::new(slabs, width));
             }
         }

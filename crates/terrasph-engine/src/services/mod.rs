@@ -10,6 +10,7 @@ pub mod energy;
 pub mod energy_series;
 pub mod frame_gather;
 pub mod halo;
+pub mod halo_record;
 pub mod output;
 pub mod output_hooks;
 pub mod per_material;

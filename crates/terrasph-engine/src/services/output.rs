@@ -216,10 +216,10 @@ fn sample_over_ranks<V: Vector>(
     let rank = comm.map_or(0, Comm::rank);
     let owner = |x: V| slabs.map_or(0, |s| s.owner(cache.grid.wrap(x).get(s.axis)));
     let set = &probes.probes;
-    let mut ranges: Vec<(f64, f64)> =
-        set.iter().map(|p| p.line_range(cache, probes).unwrap_or_default()).collect();
+    let lines: Vec<Option<(f64, f64)>> = set.iter().map(|p| p.line_range(cache, probes)).collect();
+    let mut ranges: Vec<(f64, f64)> = lines.iter().map(|r| r.unwrap_or_default()).collect();
     if let Some(comm) = comm
-        && set.iter().any(|p| p.line_range(cache, probes).is_some())
+        && lines.iter().any(Option::is_some)
     {
         let flat: Vec<f64> = ranges.iter().flat_map(|r| [r.0, r.1]).collect();
         for other in comm.gather_f64(&flat) {

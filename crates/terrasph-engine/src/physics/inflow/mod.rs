@@ -202,7 +202,7 @@ impl<V: Vector> SphPlugin<V> for InflowPlugin<V> {
         world.insert_resource(crate::services::energy::EnergySumOrder::Cache);
         // a buffer particle's nozzle goes with it to other ranks (a ghost released since
         // keeps the marker until the next rebuild: only owned particles are driven)
-        crate::services::halo::add_halo_field(
+        crate::services::halo_record::add_halo_field(
             world,
             crate::services::checkpoint_fields::CheckpointField {
                 name: "inflow.in_nozzle",

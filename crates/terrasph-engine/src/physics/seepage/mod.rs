@@ -104,7 +104,7 @@ impl<V: Vector> SphPlugin<V> for HoldPlugin {
     }
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
         // a held particle stays held on the ranks that hold it (services::halo)
-        crate::services::halo::add_halo_field(
+        crate::services::halo_record::add_halo_field(
             world,
             crate::services::checkpoint_fields::CheckpointField {
                 name: "hold.held",

@@ -117,7 +117,7 @@ impl<V: Vector> SphPlugin<V> for SoilPlugin {
         }
         add_soil_frame_fields::<V>(world);
         // the plastic strain goes with a particle to the ranks that hold it (services::halo)
-        crate::services::halo::add_halo_field(
+        crate::services::halo_record::add_halo_field(
             world,
             crate::services::checkpoint_fields::CheckpointField {
                 name: "soil.plastic_strain",

@@ -100,7 +100,7 @@ impl<V: Vector> SphPlugin<V> for WallPlugin<V> {
                 },
             ];
             for f in fields.into_iter().take(1 + V::DIM) {
-                crate::services::halo::add_halo_field(world, f);
+                crate::services::halo_record::add_halo_field(world, f);
             }
             schedule.add_systems(
                 motion::move_walls::<V>
