@@ -216,7 +216,7 @@ fn run_with_output(dir: &std::path::Path, ranks: usize, end: f64, every: f64) {
         if rank == 0 {
             sim.attach_output(terrasph::io::OutputDir::create(dir, formats).unwrap(), plan).unwrap();
         } else {
-            sim.attach_output_plan(plan).unwrap();
+            sim.attach_rank_output(dir, plan).unwrap();
         }
         common::with_threads(1, || sim.run(|_| true).unwrap());
     };
@@ -231,31 +231,137 @@ fn run_with_output(dir: &std::path::Path, ranks: usize, end: f64, every: f64) {
     }
 }
 
+/// A frame's particles read back from a `.vtu` or from the pieces of a `.pvtu`, each
+/// particle's row (its id, position and every array's values, as bits) sorted by id.
+fn frame_rows(path: &std::path::Path) -> (Vec<(String, usize)>, Vec<Vec<u64>>) {
+    let (points, arrays) = terrasph::io::read_frame_points(path).unwrap();
+    let names = arrays.iter().map(|a| (a.0.clone(), a.1)).collect();
+    let id = arrays.iter().find(|a| a.0 == "id").expect("an id array");
+    let mut rows: Vec<Vec<u64>> = (0..points.len())
+        .map(|i| {
+            let mut r = vec![id.2[i] as u64];
+            r.extend(points[i].iter().map(|x| x.to_bits()));
+            for (_, k, v) in &arrays {
+                r.extend(v[i * k..(i + 1) * k].iter().map(|x| x.to_bits()));
+            }
+            r
+        })
+        .collect();
+    rows.sort_unstable_by_key(|r| r[0]);
+    (names, rows)
+}
+
 #[test]
-fn a_decomposed_run_writes_the_frames_of_one_process_byte_for_byte() {
+fn a_decomposed_run_writes_one_piece_per_rank_and_the_csv_of_one_process_byte_for_byte() {
     let tmp = std::env::temp_dir().join(format!("terrasph-decomposed-frames-{}", std::process::id()));
     let (a, b) = (tmp.join("one"), tmp.join("two"));
     let _ = std::fs::remove_dir_all(&tmp);
     run_with_output(&a, 0, 0.05, 0.01);
     run_with_output(&b, 2, 0.05, 0.01);
-    let mut compared = 0;
-    for sub in ["csv", "vtu"] {
-        let mut names: Vec<_> =
-            std::fs::read_dir(a.join(sub)).unwrap().map(|e| e.unwrap().file_name()).collect();
-        names.sort();
-        assert_eq!(names.len(), 6, "frames 0 to 5 in {sub}");
-        for n in &names {
-            let (x, y) =
-                (std::fs::read(a.join(sub).join(n)).unwrap(), std::fs::read(b.join(sub).join(n)).unwrap());
-            assert!(x == y, "{sub}/{n:?} differs between one process and two ranks");
-            compared += 1;
-        }
+    let names = |d: &std::path::Path| {
+        let mut n: Vec<String> =
+            std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        n.sort();
+        n
+    };
+    let csv = names(&a.join("csv"));
+    assert_eq!(csv.len(), 6, "frames 0 to 5");
+    assert_eq!(names(&b.join("csv")), csv);
+    for n in &csv {
+        let read = |d: &std::path::Path| std::fs::read(d.join("csv").join(n)).unwrap();
+        assert!(read(&a) == read(&b), "csv/{n} differs between one process and two ranks");
+    }
+    // one process: frame_N.vtu; two ranks: frame_N.pvtu over frame_N_r0.vtu and frame_N_r1.vtu
+    let pieces: Vec<String> = (0..6)
+        .flat_map(|i| {
+            [format!("frame_{i:06}.pvtu"), format!("frame_{i:06}_r0.vtu"), format!("frame_{i:06}_r1.vtu")]
+        })
+        .collect();
+    let mut want = pieces.clone();
+    want.sort();
+    assert_eq!(names(&b.join("vtu")), want);
+    let mut particles = Vec::new();
+    for i in 0..6 {
+        let (na, ra) = frame_rows(&a.join(format!("vtu/frame_{i:06}.vtu")));
+        let (nb, rb) = frame_rows(&b.join(format!("vtu/frame_{i:06}.pvtu")));
+        assert_eq!(na, nb, "frame {i}: the arrays");
+        assert!(ra == rb, "frame {i}: the particles of the pieces differ from one process's");
+        let (_, r0) = frame_rows(&b.join(format!("vtu/frame_{i:06}_r0.vtu")));
+        let (_, r1) = frame_rows(&b.join(format!("vtu/frame_{i:06}_r1.vtu")));
+        assert!(!r0.is_empty() && !r1.is_empty(), "frame {i}: each rank writes its own particles");
+        particles.push((r0.len(), r1.len()));
+    }
+    let pvd = |d: &std::path::Path| terrasph::io::read_pvd(&d.join("series.pvd")).unwrap();
+    let (pa, pb) = (pvd(&a), pvd(&b));
+    assert_eq!(pa.len(), 6);
+    for ((ta, fa), (tb, fb)) in pa.iter().zip(&pb) {
+        assert_eq!(ta.to_bits(), tb.to_bits());
+        assert_eq!(fb, &fa.replace(".vtu", ".pvtu"), "series.pvd lists the .pvtu");
     }
     let energy = |d: &std::path::Path| std::fs::read_to_string(d.join("energy.csv")).unwrap();
     let (ea, eb) = (energy(&a), energy(&b));
     assert_eq!(ea.lines().count(), eb.lines().count(), "energy.csv rows");
-    eprintln!("{compared} frame files identical; energy.csv identical: {}", ea == eb);
+    eprintln!(
+        "6 frames: csv identical, pieces (rank 0, rank 1) {particles:?} equal one process's vtu; energy.csv identical: {}",
+        ea == eb
+    );
     std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+/// A rank that cannot write its piece of a frame stops every rank at that frame with an
+/// error naming the rank and its reason; the frames written before stay listed, and the frame
+/// is not (no `.pvtu` over a missing piece).
+#[test]
+fn a_rank_that_cannot_write_its_piece_stops_every_rank_and_keeps_the_frames_written() {
+    let dir = std::env::temp_dir().join(format!("terrasph-decomposed-piece-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    // a folder where rank 1's piece of frame 2 would go: its write cannot be renamed into place
+    let blocked = dir.join("vtu/frame_000002_r1.vtu");
+    std::fs::create_dir_all(blocked.join("x")).unwrap();
+    let plan = terrasph::engine::OutputPlan { every: 0.01, probe_every: 0.01 };
+    let one = |c: ThreadComm| {
+        let mut sim = common::build("dam_break.ron", &["resolution.dx=0.0073", "probes=[]", "time.end=0.05"]);
+        let rank = terrasph::engine::ground::comm::Communicator::rank(&c);
+        sim.decompose(Comm(Arc::new(c))).unwrap();
+        if rank == 0 {
+            let formats = terrasph::io::Formats { vtu: true, csv: true };
+            sim.attach_output(terrasph::io::OutputDir::create(&dir, formats).unwrap(), plan).unwrap();
+        } else {
+            sim.attach_rank_output(&dir, plan).unwrap();
+        }
+        let r = common::with_threads(1, || sim.run(|_| true));
+        (rank, r.map_err(|e| e.to_string()), sim.clock().step)
+    };
+    let ends: Vec<_> = std::thread::scope(|s| {
+        let hs: Vec<_> = ThreadComm::group(2).into_iter().map(|c| s.spawn(|| one(c))).collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(ends[0].2, ends[1].2, "both ranks stop at the same step");
+    let zero = ends[0].1.as_ref().expect_err("rank 0 fails");
+    let one_ = ends[1].1.as_ref().expect_err("rank 1 fails");
+    assert!(
+        zero.contains(&format!(
+            "rank 1 could not write its piece of the frame: cannot write {}: ",
+            blocked.display()
+        )),
+        "rank 0: {zero}"
+    );
+    assert!(one_.contains(&format!("cannot write {}", blocked.display())), "rank 1: {one_}");
+    let index = std::fs::read_to_string(dir.join("frames.csv")).unwrap();
+    let listed: Vec<&str> = index.lines().skip(1).map(|l| l.split(',').nth(3).unwrap()).collect();
+    // frames 0 and 1 kept; frame 2 not listed; the state at the failure written after it as
+    // the last frame (as in one process, `Simulation::run`)
+    assert_eq!(
+        listed,
+        ["vtu/frame_000000.pvtu", "vtu/frame_000001.pvtu", "vtu/frame_000003.pvtu"],
+        "frames 0, 1 and the last"
+    );
+    for f in &listed {
+        let (points, _) = terrasph::io::read_pvtu_points(&dir.join(f)).unwrap();
+        assert!(!points.is_empty());
+    }
+    assert!(!dir.join("vtu/frame_000002.pvtu").exists(), "no .pvtu over a missing piece");
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Rank 0's probe rows of `build()` stepped `steps` times with the probes sampled every

@@ -65,7 +65,7 @@ fn resume_in<V: CliDimension>(
                     "rank 0 could not reopen the output folder"
                 )));
             }
-            sim.resume_output_plan(output_plan(scenario));
+            sim.resume_rank_output(dir, output_plan(scenario));
             return crate::run_cmd::step_other_rank(&mut sim, plan);
         }
     }

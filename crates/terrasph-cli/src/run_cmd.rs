@@ -81,9 +81,9 @@ fn run_in<V: CliDimension>(
     drive_and_report(&mut sim, &dir, checkpoints, verbosity)
 }
 
-/// A rank other than 0 of a run over several: steps with the others, sending its particles
-/// to rank 0 for each frame and writing its share of each checkpoint into `dir`; rank 0
-/// writes the output and reports. Returns when the run ends, or with rank 0's error if it
+/// A rank other than 0 of a run over several: steps with the others, writing its piece of
+/// each VTU frame and its share of each checkpoint into `dir` and sending its particles to
+/// rank 0 for each CSV frame; rank 0 writes the rest of the output and reports. Returns when the run ends, or with rank 0's error if it
 /// could not write the folder or frame 0.
 fn run_other_rank<V: Vector>(
     sim: &mut Simulation<V>,
@@ -98,7 +98,7 @@ fn run_other_rank<V: Vector>(
         return Err(rank_zero_failed());
     }
     let scene_tag = crate::ranks::share_tag(&ranks.comm, 0);
-    sim.attach_output_plan(plan).map_err(CliError::bad_input)?;
+    sim.attach_rank_output(dir, plan).map_err(CliError::bad_input)?;
     if sim.any_rank(false) {
         return Err(rank_zero_failed());
     }

@@ -41,7 +41,7 @@ impl<V: Vector> Simulation<V> {
     /// the energy budget's sums, added rank by rank, differ in the last digits. Call before
     /// the first step (or right after [`Simulation::restore`]: [`Simulation::decompose_into`])
     /// and before attaching output (rank 0 `attach_output`, the others
-    /// [`Simulation::attach_output_plan`]: rank 0 writes every rank's particles); the error
+    /// [`Simulation::attach_rank_output`]: each rank writes its piece of a VTU frame, rank 0 the rest); the error
     /// says what is not supported yet.
     pub fn decompose(&mut self, comm: Comm) -> Result<(), DecomposeError> {
         self.decompose_into(comm, None)

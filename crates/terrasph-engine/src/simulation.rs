@@ -12,6 +12,7 @@ use crate::services::output::{OutputPlan, OutputState, probe_columns};
 use crate::services::probes::ProbeSet;
 use bevy_ecs::prelude::*;
 use serde::Serialize;
+use std::path::Path;
 use terrasph_core::{StepLimit, Vector};
 use terrasph_io::{CsvSeries, OutputDir};
 
@@ -191,12 +192,14 @@ impl<V: Vector> Simulation<V> {
         s.next_frame = plan.every;
         Ok(())
     }
-    /// The output plan of a rank other than 0 in a decomposed run: it writes no files but
-    /// takes part in every frame, which rank 0 writes (`attach_output` there). Sends frame 0
-    /// now, as `attach_output` writes it.
-    pub fn attach_output_plan(&mut self, plan: OutputPlan) -> Result<(), SimError> {
+    /// The output of a rank other than 0 in a decomposed run whose rank 0 writes into `dir`
+    /// (`attach_output` there): this rank writes its piece of each VTU frame into `dir/vtu`
+    /// and sends its particles to rank 0 for the CSV frame; rank 0 writes everything else.
+    /// Writes its piece of frame 0 now, as `attach_output` writes frame 0.
+    pub fn attach_rank_output(&mut self, dir: &Path, plan: OutputPlan) -> Result<(), SimError> {
         {
             let mut s = self.world.resource_mut::<OutputState>();
+            s.pieces = Some(terrasph_io::PieceDir::new(dir));
             s.plan = Some(plan);
             s.next_frame = 0.0;
             s.next_probe = 0.0;

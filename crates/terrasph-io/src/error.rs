@@ -77,4 +77,15 @@ pub enum OutputError {
         /// What is wrong with the content.
         reason: String,
     },
+    /// Another rank of a decomposed run could not write its piece of a frame (its own
+    /// error is in that rank's output); the frame is not listed.
+    #[error("rank {rank} could not write its piece of the frame: {reason}")]
+    Piece {
+        /// The rank.
+        rank: usize,
+        /// The piece it was to write.
+        path: PathBuf,
+        /// That rank's error.
+        reason: String,
+    },
 }

@@ -5,7 +5,9 @@
 //! The usual entry point is [`OutputDir`]: create it once per run, then call
 //! [`OutputDir::write_frame`] for every snapshot. Every file that is rewritten
 //! is written atomically (see [`atomic_write`]), so a crash never leaves a
-//! truncated frame, `series.pvd` or `frames.csv` behind.
+//! truncated frame, `series.pvd` or `frames.csv` behind. A decomposed run writes each VTU
+//! frame as one piece per rank and a `.pvtu` that lists them ([`PieceDir`],
+//! [`OutputDir::write_parallel_frame`]).
 //!
 //! Units are SI throughout (m, s, kg, Pa).
 #![deny(missing_docs)]
@@ -16,6 +18,7 @@ mod error;
 mod frame;
 mod output_dir;
 mod pvd;
+mod pvtu;
 mod series;
 mod stl;
 mod vtu;
@@ -26,6 +29,7 @@ pub use error::OutputError;
 pub use frame::{Field, FieldData, Frame, FrameError};
 pub use output_dir::{Formats, OutputDir};
 pub use pvd::{read_pvd, write_pvd};
+pub use pvtu::{PieceDir, piece_file, pvtu_pieces, read_frame_points, read_pvtu_points, write_pvtu};
 pub use series::CsvSeries;
 pub use stl::{Triangle, read_stl, write_stl};
 pub use vtu::{read_vtu_points, write_vtu};

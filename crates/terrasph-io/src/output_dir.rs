@@ -7,7 +7,9 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use crate::csv_frame::Num;
-use crate::{Frame, OutputError, atomic_write, write_csv_frame, write_pvd, write_vtu};
+use crate::{
+    Frame, OutputError, PieceDir, atomic_write, piece_file, write_csv_frame, write_pvd, write_pvtu, write_vtu,
+};
 
 /// Which per-frame formats to write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,6 +37,20 @@ struct FrameRow {
     csv: String,
 }
 
+impl FrameRow {
+    /// The file stem (`frame_000012`) and the row, without files yet, of `frame`.
+    fn of(frame: &Frame) -> (String, FrameRow) {
+        let row = FrameRow {
+            index: frame.index,
+            step: frame.step,
+            time: frame.time,
+            vtu: String::new(),
+            csv: String::new(),
+        };
+        (format!("frame_{:06}", frame.index), row)
+    }
+}
+
 /// An output folder for one run.
 ///
 /// Layout: `vtu/frame_000012.vtu`, `csv/frame_000012.csv`, `series.pvd`
@@ -51,13 +67,18 @@ const INDEX: &str = "frames.csv";
 const PVD: &str = "series.pvd";
 const PROBE: &str = ".terrasph-write-probe";
 
-/// `true` for `frame_<digits>.<ext>` and `frame_<digits>.<ext>.tmp`.
+/// `true` for `frame_<digits>.<ext>` and `frame_<digits>.<ext>.tmp`, and for a rank's piece
+/// `frame_<digits>_r<digits>.<ext>` (and its `.tmp`).
 fn is_frame_file(name: &str, ext: &str) -> bool {
+    let digits = |d: &str| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit());
     let name = name.strip_suffix(".tmp").unwrap_or(name);
     name.strip_prefix("frame_")
         .and_then(|s| s.strip_suffix(ext))
         .and_then(|s| s.strip_suffix('.'))
-        .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+        .is_some_and(|d| match d.split_once("_r") {
+            Some((frame, rank)) => digits(frame) && digits(rank),
+            None => digits(d),
+        })
 }
 
 fn remove_file(path: &Path) -> Result<(), OutputError> {
@@ -96,7 +117,8 @@ impl OutputDir {
     ///
     /// If `path` holds an earlier run (a `frames.csv` or `series.pvd`),
     /// its frame files are removed first — `frames.csv`, `series.pvd`,
-    /// `vtu/frame_*.vtu`, `csv/frame_*.csv` — so runs never mix. Nothing
+    /// `vtu/frame_*.vtu`, `vtu/frame_*.pvtu` and their pieces `vtu/frame_*_r*.vtu`,
+    /// `csv/frame_*.csv` — so runs never mix. Nothing
     /// else in the folder is touched.
     pub fn create(path: &Path, formats: Formats) -> Result<OutputDir, OutputError> {
         let mkdir = |p: &Path| {
@@ -112,6 +134,7 @@ impl OutputDir {
             for name in [INDEX, PVD, "frames.csv.tmp", "series.pvd.tmp"] {
                 remove_file(&path.join(name))?;
             }
+            clear_frames(&path.join("vtu"), "pvtu")?;
             clear_frames(&path.join("vtu"), "vtu")?;
             clear_frames(&path.join("csv"), "csv")?;
         }
@@ -129,14 +152,7 @@ impl OutputDir {
     /// `series.pvd` and `frames.csv`. All writes are atomic. Writing the
     /// same index again replaces that frame's entry.
     pub fn write_frame(&mut self, frame: &Frame) -> Result<(), OutputError> {
-        let name = format!("frame_{:06}", frame.index);
-        let mut row = FrameRow {
-            index: frame.index,
-            step: frame.step,
-            time: frame.time,
-            vtu: String::new(),
-            csv: String::new(),
-        };
+        let (name, mut row) = FrameRow::of(frame);
         if self.formats.vtu {
             row.vtu = format!("vtu/{name}.vtu");
             write_vtu(&self.root.join(&row.vtu), frame)?;
@@ -145,11 +161,50 @@ impl OutputDir {
             row.csv = format!("csv/{name}.csv");
             write_csv_frame(&self.root.join(&row.csv), frame)?;
         }
-        match self.rows.iter_mut().find(|r| r.index == frame.index) {
+        self.list(row)
+    }
+
+    /// Writes one frame of a decomposed run of `ranks` ranks, once every rank has written its
+    /// piece of it ([`PieceDir::write`]; `piece` is one of them, for the array names and the
+    /// clock): `vtu/frame_NNNNNN.pvtu` over the pieces, and `csv/frame_NNNNNN.csv` from
+    /// `whole` (every rank's particles, gathered: required when CSV is on), then rewrites
+    /// `series.pvd` (which lists the `.pvtu`) and `frames.csv`. All writes are atomic.
+    pub fn write_parallel_frame(
+        &mut self,
+        piece: &Frame,
+        ranks: usize,
+        whole: Option<&Frame>,
+    ) -> Result<(), OutputError> {
+        let (name, mut row) = FrameRow::of(piece);
+        if self.formats.vtu {
+            row.vtu = format!("vtu/{name}.pvtu");
+            let sources: Vec<String> = (0..ranks).map(|r| piece_file(piece.index, r)).collect();
+            write_pvtu(&self.root.join(&row.vtu), piece, &sources)?;
+        }
+        if self.formats.csv {
+            row.csv = format!("csv/{name}.csv");
+            let path = self.root.join(&row.csv);
+            let whole = whole.ok_or_else(|| OutputError::Invalid {
+                path: path.clone(),
+                reason: "a decomposed run's CSV frame needs every rank's particles".into(),
+            })?;
+            write_csv_frame(&path, whole)?;
+        }
+        self.list(row)
+    }
+
+    /// Lists `row` (replacing a row of the same index) and rewrites the index files.
+    fn list(&mut self, row: FrameRow) -> Result<(), OutputError> {
+        match self.rows.iter_mut().find(|r| r.index == row.index) {
             Some(r) => *r = row,
             None => self.rows.push(row),
         }
         self.write_index()
+    }
+
+    /// Where this folder's ranks write their pieces of a decomposed run's VTU frames.
+    pub fn pieces(&self) -> PieceDir {
+        PieceDir::new(&self.root)
     }
 
     /// Rewrites `series.pvd` (with VTU) and `frames.csv` from the rows, atomically.
@@ -203,6 +258,18 @@ impl OutputDir {
                     return Err(parse(format!("frame {} lists {file}, which is missing", row.index)));
                 }
             }
+            if row.vtu.ends_with(".pvtu") {
+                for piece in crate::pvtu_pieces(&path.join(&row.vtu))? {
+                    if !piece.is_file() {
+                        let file = &row.vtu;
+                        return Err(parse(format!(
+                            "frame {} lists {file}, whose piece {} is missing",
+                            row.index,
+                            piece.display()
+                        )));
+                    }
+                }
+            }
             rows.push(row);
         }
         if rows.len() < keep {
@@ -247,5 +314,11 @@ mod tests {
         assert!(!is_frame_file("frame_0001.csv", "vtu"));
         assert!(!is_frame_file("frame_00a1.vtu", "vtu"));
         assert!(!is_frame_file("my_frame_0001.vtu", "vtu"));
+        assert!(is_frame_file("frame_000012_r1.vtu", "vtu"));
+        assert!(is_frame_file("frame_000012_r13.vtu.tmp", "vtu"));
+        assert!(is_frame_file("frame_000012.pvtu", "pvtu"));
+        assert!(!is_frame_file("frame_000012_r.vtu", "vtu"));
+        assert!(!is_frame_file("frame_000012_x1.vtu", "vtu"));
+        assert!(!is_frame_file("frame_000012.pvtu", "vtu"));
     }
 }

@@ -123,7 +123,7 @@ impl Payload<'_> {
 }
 
 /// Escapes text for use inside an XML attribute value.
-fn xml_attr(s: &str) -> String {
+pub(crate) fn xml_attr(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
@@ -137,6 +137,16 @@ fn xml_comment(s: &str) -> String {
         s.push(' ');
     }
     s
+}
+
+/// Appends the data set's `FieldData` with its time \[s\] (`TimeValue`, which ParaView reads).
+pub(crate) fn push_time_value(xml: &mut String, time: f64) {
+    xml.push_str("    <FieldData>\n");
+    let _ = writeln!(
+        xml,
+        "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{time:e}</DataArray>"
+    );
+    xml.push_str("    </FieldData>\n");
 }
 
 /// Writes `frame` as a VTU file at `path` (atomically).
@@ -200,13 +210,7 @@ pub fn write_vtu(path: &Path, frame: &Frame) -> Result<(), OutputError> {
         ))
     );
     xml.push_str("  <UnstructuredGrid>\n");
-    xml.push_str("    <FieldData>\n");
-    let _ = writeln!(
-        xml,
-        "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:e}</DataArray>",
-        frame.time
-    );
-    xml.push_str("    </FieldData>\n");
+    push_time_value(&mut xml, frame.time);
     let _ = writeln!(xml, "    <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">");
     for (section, open, close) in [
         (0u8, "      <Points>\n".to_string(), "      </Points>\n"),
@@ -247,7 +251,7 @@ pub fn write_vtu(path: &Path, frame: &Frame) -> Result<(), OutputError> {
 
 /// A start or end tag: name (with a leading `/` for end tags) and the raw
 /// attribute text.
-fn tags(xml: &str) -> Vec<(&str, &str)> {
+pub(crate) fn tags(xml: &str) -> Vec<(&str, &str)> {
     let mut out = Vec::new();
     let mut rest = xml;
     while let Some(start) = rest.find('<') {
@@ -279,7 +283,7 @@ fn tags(xml: &str) -> Vec<(&str, &str)> {
 }
 
 /// The value of attribute `key` in raw attribute text.
-fn attr(attrs: &str, key: &str) -> Option<String> {
+pub(crate) fn attr(attrs: &str, key: &str) -> Option<String> {
     let mut rest = attrs;
     loop {
         rest = rest.trim_start();

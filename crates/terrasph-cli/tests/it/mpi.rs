@@ -1,6 +1,7 @@
 //! `mpirun -n 2 terrasph run …` (the `mpi` feature, the MPI issue): two ranks write the
-//! frames of one process byte for byte (water and walls in 2D and 3D, dry and saturated
-//! soil) and its probe series (bit for bit but the sums over particles), and what ranks
+//! CSV frames of one process byte for byte and its VTU frames as one piece per rank (a
+//! `.pvtu` over them) holding the same particles bit for bit (water and walls in 2D and 3D,
+//! dry and saturated soil), and its probe series (bit for bit but the sums over particles), and what ranks
 //! cannot do yet is refused. Needs Open
 //! MPI (`.ci/run` installs it; README, "Runs over MPI"); without the feature only the refusal
 //! of a launch under MPI is tested.
@@ -39,7 +40,27 @@ fn mpirun(ranks: usize, args: &[String]) -> Output {
     out
 }
 
-/// Every frame file of `a` (csv/ and vtu/) is in `b` with the same bytes; how many.
+/// A VTU frame's particles (from a `.vtu`, or the pieces a `.pvtu` lists), each as its row
+/// of bits (id, position, every array's values), sorted by id.
+#[cfg(feature = "mpi")]
+fn vtu_rows(path: &Path) -> Vec<Vec<u64>> {
+    let (points, arrays) = terrasph_io::read_frame_points(path).unwrap();
+    let id = &arrays.iter().find(|a| a.0 == "id").expect("an id array").2;
+    let mut rows: Vec<Vec<u64>> = (0..points.len())
+        .map(|i| {
+            let mut r: Vec<u64> = points[i].iter().map(|x| x.to_bits()).collect();
+            r.insert(0, id[i] as u64);
+            arrays.iter().for_each(|(_, k, v)| r.extend(v[i * k..(i + 1) * k].iter().map(|x| x.to_bits())));
+            r
+        })
+        .collect();
+    rows.sort_unstable_by_key(|r| r[0]);
+    rows
+}
+
+/// Every frame of the one-process run `a` is in `b`: each `csv/` file with the same bytes,
+/// and each `vtu/frame_N.vtu` either with the same bytes or, where `b` ran over ranks, as a
+/// `frame_N.pvtu` whose pieces hold the same particles bit for bit. How many frame files.
 #[cfg(feature = "mpi")]
 fn same_frames(a: &Path, b: &Path) -> usize {
     let mut n = 0;
@@ -48,8 +69,17 @@ fn same_frames(a: &Path, b: &Path) -> usize {
             std::fs::read_dir(a.join(sub)).unwrap().map(|e| e.unwrap().file_name()).collect();
         names.sort();
         for f in names {
-            let (x, y) = (std::fs::read(a.join(sub).join(&f)).unwrap(), std::fs::read(b.join(sub).join(&f)));
-            assert!(y.is_ok_and(|y| y == x), "{sub}/{f:?} differs between one process and two ranks");
+            let x = std::fs::read(a.join(sub).join(&f)).unwrap();
+            let pvtu = b.join(sub).join(&f).with_extension("pvtu");
+            if sub == "vtu" && !b.join(sub).join(&f).exists() && pvtu.is_file() {
+                assert!(
+                    vtu_rows(&a.join(sub).join(&f)) == vtu_rows(&pvtu),
+                    "{pvtu:?}: the ranks' pieces differ from one process's {f:?}"
+                );
+            } else {
+                let y = std::fs::read(b.join(sub).join(&f));
+                assert!(y.is_ok_and(|y| y == x), "{sub}/{f:?} differs between one process and two ranks");
+            }
             n += 1;
         }
     }
@@ -218,9 +248,14 @@ fn a_checkpoint_of_two_ranks_resumes_on_two_three_and_one_with_the_same_frames()
     let copy = |to: &str| {
         let d = dir.join(to);
         assert!(Command::new("cp").arg("-r").arg(&two).arg(&d).status().unwrap().success());
-        for f in
-            ["csv/frame_000009.csv", "csv/frame_000010.csv", "vtu/frame_000009.vtu", "vtu/frame_000010.vtu"]
-        {
+        for f in [
+            "csv/frame_000009.csv",
+            "csv/frame_000010.csv",
+            "vtu/frame_000009.pvtu",
+            "vtu/frame_000010.pvtu",
+            "vtu/frame_000009_r0.vtu",
+            "vtu/frame_000010_r1.vtu",
+        ] {
             std::fs::remove_file(d.join(f)).unwrap();
         }
         d

@@ -401,11 +401,14 @@ impl<V: Vector> Simulation<V> {
         Ok(())
     }
 
-    /// The output plan of a rank other than 0 of a resumed decomposed run (after
-    /// [`Self::restore`]): it writes no files but takes part in every frame from the
-    /// checkpoint's next one on, which rank 0 writes ([`Self::resume_output`] there).
-    pub fn resume_output_plan(&mut self, plan: OutputPlan) {
-        self.world.resource_mut::<OutputState>().plan = Some(plan);
+    /// The output of a rank other than 0 of a resumed decomposed run (after
+    /// [`Self::restore`]) whose rank 0 reopens `dir` ([`Self::resume_output`] there): from
+    /// the checkpoint's next frame on, it writes its piece of each VTU frame into `dir/vtu`
+    /// (as [`Self::attach_rank_output`]).
+    pub fn resume_rank_output(&mut self, dir: &Path, plan: OutputPlan) {
+        let mut s = self.world.resource_mut::<OutputState>();
+        s.pieces = Some(terrasph_io::PieceDir::new(dir));
+        s.plan = Some(plan);
     }
 
     /// Reattaches the output folder of the run `c` came from (after [`Self::restore`]):

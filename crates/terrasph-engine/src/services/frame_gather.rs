@@ -16,7 +16,7 @@ fn width(d: &FieldData) -> usize {
 
 /// Rank 0 gets the frame of every rank's particles (`frame` is this rank's, every rank's
 /// with the same fields); the other ranks get `None`. Collective.
-pub fn gather_frame(comm: &Comm, frame: Frame) -> Option<Frame> {
+pub fn gather_frame(comm: &Comm, frame: &Frame) -> Option<Frame> {
     let words = 5 + frame.fields.iter().map(|f| width(&f.data)).sum::<usize>();
     let mut bytes: Vec<u8> = Vec::with_capacity(frame.len() * words * 8);
     let mut put = |w: u64| bytes.extend_from_slice(&w.to_le_bytes());
@@ -74,7 +74,7 @@ pub fn gather_frame(comm: &Comm, frame: Frame) -> Option<Frame> {
         dim: frame.dim,
         ids: order.iter().map(|&i| rows[i][0]).collect(),
         phase: order.iter().map(|&i| rows[i][1] as u16).collect(),
-        phase_names: frame.phase_names,
+        phase_names: frame.phase_names.clone(),
         positions: order.iter().map(|&i| three(&rows[i], 2)).collect(),
         fields,
     })

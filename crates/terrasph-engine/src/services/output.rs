@@ -13,7 +13,7 @@ use crate::services::halo::Halo;
 use crate::services::probes::{Probe, ProbeContext, ProbeSet};
 use bevy_ecs::prelude::*;
 use terrasph_core::Vector;
-use terrasph_io::{CsvSeries, Field, FieldData, Frame, OutputDir};
+use terrasph_io::{CsvSeries, Field, FieldData, Frame, OutputDir, OutputError, PieceDir};
 
 /// When to write.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,8 +27,11 @@ pub struct OutputPlan {
 /// Output folder, probe writer and bookkeeping.
 #[derive(Resource, Default, Debug)]
 pub struct OutputState {
-    /// The folder (None: no files, e.g. in tests and benchmarks).
+    /// The folder (None: no files, e.g. in tests and benchmarks; on a rank other than 0 of a
+    /// decomposed run, which writes only its pieces).
     pub dir: Option<OutputDir>,
+    /// Where a rank other than 0 of a decomposed run writes its piece of each VTU frame.
+    pub pieces: Option<PieceDir>,
     /// When to write.
     pub plan: Option<OutputPlan>,
     /// The probe time series (`probes.csv`).
@@ -91,24 +94,78 @@ pub fn build_frame<V: Vector>(world: &mut World, index: usize) -> Frame {
 }
 
 /// Write frame number `frames_written` now, if a folder is attached.
-pub fn write_frame_now<V: Vector>(world: &mut World) -> Result<(), terrasph_io::OutputError> {
-    let comm = world.get_resource::<crate::ground::comm::Comm>().cloned();
+pub fn write_frame_now<V: Vector>(world: &mut World) -> Result<(), OutputError> {
+    let comm = world.get_resource::<Comm>().cloned();
     if world.resource::<OutputState>().dir.is_none() && comm.is_none() {
         return Ok(());
     }
     let index = world.resource::<OutputState>().frames_written;
-    let mut frame = Some(build_frame::<V>(world, index));
-    if let Some(comm) = &comm {
-        // a decomposed run: rank 0 writes every rank's particles (every rank calls this)
-        frame = crate::services::frame_gather::gather_frame(comm, frame.take().expect("built"));
+    let frame = build_frame::<V>(world, index);
+    world.resource_mut::<OutputState>().frames_written += 1;
+    match &comm {
+        Some(comm) => write_parallel_frame(world, comm, frame),
+        None => {
+            if let Some(dir) = world.resource_mut::<OutputState>().dir.as_mut() {
+                dir.write_frame(&frame)?;
+            }
+            crate::services::output_hooks::run_sinks(world, &frame)
+        }
     }
-    let mut state = world.resource_mut::<OutputState>();
-    state.frames_written += 1;
-    let Some(frame) = frame else { return Ok(()) };
-    if let Some(dir) = state.dir.as_mut() {
-        dir.write_frame(&frame)?;
+}
+
+/// One frame of a decomposed run (collective: every rank calls it with its own particles).
+/// Rank 0 says what it writes; with VTU on, every rank writes its piece, and once all are
+/// written rank 0 lists them in the `.pvtu`; every rank's particles are gathered on rank 0
+/// only for the CSV frame and the frame sinks (the pictures), in one process's row order
+/// (`frame_gather`). A rank that cannot write its piece stops every rank with an error
+/// that names it; the frames already written stay listed.
+fn write_parallel_frame(world: &mut World, comm: &Comm, frame: Frame) -> Result<(), OutputError> {
+    let (vtu, gather) = {
+        let s = world.resource::<OutputState>();
+        let sinks = world
+            .get_resource::<crate::services::output_hooks::FrameSinks>()
+            .is_some_and(|k| !k.sinks.is_empty());
+        let formats = s.dir.as_ref().map(OutputDir::formats);
+        (formats.is_some_and(|f| f.vtu), formats.is_some_and(|f| f.csv) || sinks)
+    };
+    let said = comm.0.all_gather(&[u8::from(vtu), u8::from(gather)]);
+    let (vtu, gather) = (said[0][0] == 1, said[0][1] == 1);
+    let rank = comm.rank();
+    let mut mine = Ok(());
+    if vtu {
+        let s = world.resource::<OutputState>();
+        let pieces = s.dir.as_ref().map(OutputDir::pieces).or_else(|| s.pieces.clone());
+        mine = match pieces {
+            Some(p) => p.write(&frame, rank),
+            None => Err(OutputError::Invalid {
+                path: terrasph_io::piece_file(frame.index, rank).into(),
+                reason: format!(
+                    "rank {rank} has no output folder to write its piece into (Simulation::attach_rank_output)"
+                ),
+            }),
+        };
     }
-    crate::services::output_hooks::run_sinks(world, &frame)
+    // every rank's error, if any, as text (empty: written)
+    let errors =
+        comm.0.all_gather(mine.as_ref().err().map(ToString::to_string).unwrap_or_default().as_bytes());
+    mine?;
+    if let Some(r) = errors.iter().position(|e| !e.is_empty()) {
+        let root =
+            world.resource::<OutputState>().dir.as_ref().map(|d| d.path().to_path_buf()).unwrap_or_default();
+        let reason = String::from_utf8_lossy(&errors[r]).into_owned();
+        return Err(OutputError::Piece { rank: r, path: PieceDir::new(&root).path(frame.index, r), reason });
+    }
+    let whole = if gather { crate::services::frame_gather::gather_frame(comm, &frame) } else { None };
+    if rank != 0 {
+        return Ok(());
+    }
+    if let Some(dir) = world.resource_mut::<OutputState>().dir.as_mut() {
+        dir.write_parallel_frame(&frame, comm.size(), whole.as_ref())?;
+    }
+    match &whole {
+        Some(w) => crate::services::output_hooks::run_sinks(world, w),
+        None => Ok(()),
+    }
 }
 
 /// Whether frames are written here or, in a decomposed run, gathered from here (every rank

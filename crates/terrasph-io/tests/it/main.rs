@@ -4,3 +4,4 @@
 //! engine is compiled and optimised once for all of them, not once per file.
 
 mod output;
+mod pvtu;

@@ -10,7 +10,7 @@ use terrasph_io::{
 };
 
 /// A fresh, unique, empty folder under the system temp dir.
-fn scratch(name: &str) -> PathBuf {
+pub(crate) fn scratch(name: &str) -> PathBuf {
     static N: AtomicUsize = AtomicUsize::new(0);
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_nanos();
     let dir = std::env::temp_dir().join(format!(
@@ -23,7 +23,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 /// A 2D frame of 5 particles with awkward numbers.
-fn frame_2d(index: usize, time: f64, stress: bool) -> Frame {
+pub(crate) fn frame_2d(index: usize, time: f64, stress: bool) -> Frame {
     let n = 5;
     let x = |i: usize, k: f64| (i as f64 + 0.1) * k / 3.0;
     let mut fields = vec![
@@ -57,7 +57,7 @@ fn frame_2d(index: usize, time: f64, stress: bool) -> Frame {
     }
 }
 
-fn bits(v: &[f64]) -> Vec<u64> {
+pub(crate) fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
