@@ -263,3 +263,22 @@ fn spread(sim: &mut Simulation<glam::DVec2>) -> f64 {
     let ps = sim.particles();
     ps.iter().map(|p| (p.x - glam::DVec2::new(0.1, 0.1)).length()).sum::<f64>() / ps.len() as f64
 }
+
+/// Water with no gravity and no typical speed would get an automatic speed of sound of 0
+/// m/s (a Tait equation of no stiffness, NaN at the first step): the build refuses it and
+/// says what to set; with `typical_speed` it builds with c₀ = 10 V.
+#[test]
+fn water_without_gravity_or_a_typical_speed_is_refused_naming_the_fix() {
+    let scene = |sets: &[&str]| {
+        let s = common::load("hydrostatic.ron", sets);
+        terrasph::engine::from_scenario::scene_from_scenario(&s).unwrap().build()
+    };
+    let Err(e) = scene(&["gravity=(0.0,0.0)"]) else { panic!("built without a speed of sound") };
+    let e = e.to_string();
+    assert_eq!(
+        e,
+        "materials.water.sound_speed: the automatic speed of sound is 0 m/s (10 x the larger of the typical speed and the free-fall speed sqrt(2 g H), and this scene has no gravity, no typical_speed and no inflow to take them from): set `sound_speed: Fixed(c)` or `typical_speed: V` on the material"
+    );
+    let sim = scene(&["gravity=(0.0,0.0)", "materials.water.typical_speed=2.0"]).expect("builds");
+    assert_eq!(sim.materials[0].c0, 20.0);
+}

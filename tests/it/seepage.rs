@@ -294,3 +294,44 @@ fn a_checkpoint_carries_the_limiter_and_compaction_records() {
     assert_eq!(summary.pore_coupling, Some(pore));
     assert_eq!(summary.compaction, Some(compaction));
 }
+
+/// The saturated block of docs/physics.md ("the reaction is not Galilean-invariant"): sand
+/// (k = 10⁻³ m/s) resting under water on a repulsive floor, periodic along x, everything (the
+/// floor too) moving at 0.1 m/s. A Galilean-invariant model keeps every particle at 0.1 m/s;
+/// the pore-pressure reaction on v_s (the energy Fix) stops the block within 0.1 s. Ignored
+/// as a known miss until the mixture's water is written: `cargo test --test it --
+/// --ignored seepage::a_saturated_block`.
+#[test]
+#[ignore = "known miss: the pore-pressure reaction is taken on the soil's velocity, not the relative one (docs/physics.md)"]
+fn a_saturated_block_moving_with_its_water_and_floor_keeps_its_speed() {
+    let text = r#"(
+        version: 1, name: "galilean_block", description: "a saturated block translating with its water and floor",
+        gravity: (0.0, -9.81),
+        resolution: (dx: 0.005, h_over_dx: 1.3),
+        time: (end: 0.1, cfl: 0.25),
+        numerics: (density_diffusion: 0.1),
+        materials: {
+            "sand": Soil(density: 2650.0, youngs_modulus: 5.0e6, poisson_ratio: 0.3, cohesion: 0.0, friction_angle: 30.0, porosity: 0.4, permeability: 1.0e-3),
+            "water": Water(density: 1000.0, alpha: 0.1),
+        },
+        bodies: [
+            (material: "sand", shape: Rectangle(min: (0.05, 0.0), max: (0.1, 0.04)), velocity: (0.1, 0.0)),
+            (material: "water", shape: Rectangle(min: (0.0, 0.0), max: (0.2, 0.1)), velocity: (0.1, 0.0)),
+        ],
+        walls: [(name: "floor", points: [(-0.5, 0.0), (0.7, 0.0)], model: Repulsive(), motion: Translate(velocity: (0.1, 0.0), start: 0.0, stop: 1.0))],
+        periodic: (x: (0.0, 0.2)),
+        domain: (min: (0.0, -0.05), max: (0.2, 0.2)),
+        output: (every: 0.05),
+    )"#;
+    let s = terrasph::scenario::load_str(text, "galilean_block.ron", &[]).unwrap();
+    let mut sim = from_scenario::scene_from_scenario(&s).unwrap().build().unwrap();
+    sim.run(|_| true).unwrap();
+    let particles = sim.particles();
+    let mean_vx = |soil: bool| {
+        let ps: Vec<_> = particles.iter().filter(|p| (p.material.0 == 0) == soil).collect();
+        ps.iter().map(|p| p.v.x).sum::<f64>() / ps.len() as f64
+    };
+    let (vs, vw) = (mean_vx(true), mean_vx(false));
+    eprintln!("after 0.1 s: sand {vs:.5} m/s, water {vw:.5} m/s");
+    assert!((vs - 0.1).abs() < 1e-3 && (vw - 0.1).abs() < 1e-3, "sand {vs} m/s, water {vw} m/s: not 0.1");
+}

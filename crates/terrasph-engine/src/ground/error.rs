@@ -153,6 +153,15 @@ pub enum BuildError {
     /// Seepage parameters on a material that is not soil.
     #[error("materials.{0}: porosity and permeability are given for a material that is not soil")]
     SeepageNotSoil(String),
+    /// Water whose automatic speed of sound comes out zero: no gravity, no typical speed and
+    /// no viscosity to scale it from (docs/physics.md, the sound-speed rule).
+    #[error(
+        "materials.{material}.sound_speed: the automatic speed of sound is 0 m/s (10 x the larger of the typical speed and the free-fall speed sqrt(2 g H), and this scene has no gravity, no typical_speed and no inflow to take them from): set `sound_speed: Fixed(c)` or `typical_speed: V` on the material"
+    )]
+    SoundSpeed {
+        /// The water material.
+        material: String,
+    },
     /// A porosity outside (0, 1).
     #[error("materials.{material}.porosity: porosity must be in (0, 1), got {value}")]
     Porosity {

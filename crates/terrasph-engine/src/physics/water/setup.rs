@@ -56,6 +56,11 @@ impl MaterialModel for WaterSpec {
                 (c, Some(l))
             }
         };
+        if c0 <= 0.0 || !c0.is_finite() {
+            // a Tait equation of zero stiffness: every density is a pressure of 0 and the first
+            // step divides by the sound speed
+            return Err(BuildError::SoundSpeed { material: name.to_string() });
+        }
         let tait = Tait::from_sound_speed(w.density, c0, w.tait_gamma)
             .with_cavitation(w.cavitation_pressure.unwrap_or(f64::NEG_INFINITY));
         Ok(MaterialSetup {
