@@ -185,7 +185,7 @@ fn a_scene_with_what_ranks_do_not_exchange_yet_is_refused_by_name() {
     assert_eq!(traced.decompose(comm()), Err(DecomposeError::Plugin("tracer")));
     assert_eq!(
         DecomposeError::Plugin("tracer").to_string(),
-        "the scene needs the `tracer` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold, inflow, interface)"
+        "the scene needs the `tracer` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold, inflow, interface, and a plugin whose `SphPlugin::supports_ranks` says so)"
     );
     let mut twice = common::build("dam_break.ron", &["resolution.dx=0.0073", "probes=[]"]);
     twice.decompose(comm()).unwrap();
@@ -725,4 +725,48 @@ fn slabs_by_cost_put_each_rank_the_same_cost() {
     let even = Slabs::by_cost(1, 0.0, 4.0, &[1.0; 4], 4, None).unwrap();
     assert_eq!(even.cuts, vec![1.0, 2.0, 3.0]);
     assert_eq!(Slabs::by_cost(0, 0.0, 1.0, &[0.0; 4], 2, None), None, "no cost, no cut");
+}
+
+/// A plugin of the user's that says it runs over ranks is decomposed; one that keeps a
+/// per-particle value in checkpoints without carrying it to the other ranks is refused,
+/// naming the value.
+#[test]
+fn a_plugin_that_says_it_runs_over_ranks_is_decomposed_unless_a_value_it_keeps_is_not_carried() {
+    use terrasph::engine::services::checkpoint_fields::{CheckpointField, add_checkpoint_field};
+    let comm = || Comm(Arc::new(ThreadComm::group(1).remove(0)));
+    #[derive(Debug)]
+    struct Tracer {
+        carried: bool,
+    }
+    impl terrasph::engine::ground::plugin::SphPlugin<DVec2> for Tracer {
+        fn name(&self) -> &'static str {
+            "tracer"
+        }
+        fn build(&self, world: &mut bevy_ecs::world::World, _: &mut bevy_ecs::schedule::Schedule) {
+            let field = CheckpointField { name: "tracer.dye", read: |_, _| Some(0.0), write: |_, _, _| {} };
+            add_checkpoint_field(world, field);
+            if self.carried {
+                terrasph::engine::services::halo_record::add_halo_field(world, field);
+            }
+        }
+        fn supports_ranks(&self) -> bool {
+            true
+        }
+    }
+    for carried in [true, false] {
+        let s = common::load("dam_break.ron", &["resolution.dx=0.0073", "probes=[]"]);
+        let mut scene = terrasph::engine::from_scenario::scene_from_scenario(&s).unwrap();
+        scene.add_plugin(Tracer { carried });
+        let mut sim = scene.build().unwrap();
+        let got = sim.decompose(comm());
+        if carried {
+            assert_eq!(got, Ok(()));
+        } else {
+            assert_eq!(got, Err(DecomposeError::NotCarried("tracer.dye")));
+            assert_eq!(
+                DecomposeError::NotCarried("tracer.dye").to_string(),
+                "the plugin value `tracer.dye` is kept in checkpoints but not carried to the other ranks: its plugin should register it with `halo_record::add_halo_field` too"
+            );
+        }
+    }
 }

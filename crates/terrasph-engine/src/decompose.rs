@@ -20,12 +20,14 @@ pub const DECOMPOSED_PLUGINS: [&str; 8] =
 pub enum DecomposeError {
     /// A plugin whose state is not yet exchanged between ranks.
     #[error(
-        "the scene needs the `{0}` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold, inflow, interface)"
+        "the scene needs the `{0}` plugin, which a run over several ranks does not support yet (supported: core, water, walls, soil, seepage, hold, inflow, interface, and a plugin whose `SphPlugin::supports_ranks` says so)"
     )]
     Plugin(&'static str),
-    /// Something of the scene not yet exchanged between ranks.
-    #[error("the scene has {0}, which a run over several ranks does not support yet")]
-    Unsupported(&'static str),
+    /// A per-particle plugin value kept in checkpoints but not carried to other ranks.
+    #[error(
+        "the plugin value `{0}` is kept in checkpoints but not carried to the other ranks: its plugin should register it with `halo_record::add_halo_field` too"
+    )]
+    NotCarried(&'static str),
     /// Already decomposed, or stepped, or given an output folder.
     #[error("decompose a simulation right after it is built, before it steps or writes ({0})")]
     TooLate(&'static str),
@@ -54,8 +56,9 @@ impl<V: Vector> Simulation<V> {
     /// checkpoint's reference), which is where the interrupted run cut them: the resumed
     /// run goes on bit for bit on any number of ranks.
     pub fn decompose_into(&mut self, comm: Comm, slabs: Option<Slabs>) -> Result<(), DecomposeError> {
+        let says_so = self.world.get_resource::<crate::ground::plugin::RankPlugins>().map(|r| r.0.clone());
         for p in &self.plugins {
-            if !DECOMPOSED_PLUGINS.contains(p) {
+            if !DECOMPOSED_PLUGINS.contains(p) && !says_so.as_ref().is_some_and(|r| r.contains(p)) {
                 return Err(DecomposeError::Plugin(p));
             }
         }
@@ -69,12 +72,16 @@ impl<V: Vector> Simulation<V> {
         if self.world.resource::<crate::services::output::OutputState>().dir.is_some() {
             return Err(DecomposeError::TooLate("it has an output folder"));
         }
-        if self
+        // every value a plugin keeps across steps must travel with ghosts and migrants
+        let carried: Vec<&'static str> = self
             .world
-            .get_resource::<crate::services::checkpoint_fields::CheckpointFields>()
-            .is_some_and(|f| !f.0.is_empty())
+            .get_resource::<crate::services::halo_record::HaloFields>()
+            .map(|h| h.0.iter().map(|f| f.name).collect())
+            .unwrap_or_default();
+        if let Some(kept) = self.world.get_resource::<crate::services::checkpoint_fields::CheckpointFields>()
+            && let Some(f) = kept.0.iter().find(|f| !carried.contains(&f.name))
         {
-            return Err(DecomposeError::Unsupported("per-particle plugin values"));
+            return Err(DecomposeError::NotCarried(f.name));
         }
         let (grid, reference) = {
             let cache = self.world.resource::<ParticleCache<V>>();

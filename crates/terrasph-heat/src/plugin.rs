@@ -96,6 +96,12 @@ impl<V: Vector> SphPlugin<V> for HeatPlugin<V> {
         "heat"
     }
 
+    /// The temperature travels with ghosts and migrants, and conduction reads the neighbour
+    /// list only.
+    fn supports_ranks(&self) -> bool {
+        true
+    }
+
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
         // Parameters keyed by MaterialId; names not in the scene are ignored here (the
         // scenario front end reports them with their path).
@@ -140,18 +146,18 @@ impl<V: Vector> SphPlugin<V> for HeatPlugin<V> {
         world.insert_resource(heat);
         // Particles born later (nozzles, reservoirs, an embedding program's spawns).
         world.add_observer(systems::temperature_at_birth);
-        // The temperature carries state across steps: into the checkpoints (the rate is
-        // recomputed every step before it is used).
-        terrasph_engine::checkpoint_fields::add_checkpoint_field(
-            world,
-            terrasph_engine::checkpoint_fields::CheckpointField {
-                name: "heat.temperature",
-                read: |world, e| world.get::<Temperature>(e).map(|t| t.0),
-                write: |world, e, t| {
-                    world.entity_mut(e).insert(Temperature(t));
-                },
+        // The temperature carries state across steps: into the checkpoints and, in a run over
+        // several ranks, to ghosts and migrants (the rate is recomputed every step before it
+        // is used).
+        let temperature = terrasph_engine::checkpoint_fields::CheckpointField {
+            name: "heat.temperature",
+            read: |world, e| world.get::<Temperature>(e).map(|t| t.0),
+            write: |world, e, t| {
+                world.entity_mut(e).insert(Temperature(t));
             },
-        );
+        };
+        terrasph_engine::checkpoint_fields::add_checkpoint_field(world, temperature);
+        terrasph_engine::services::halo_record::add_halo_field(world, temperature);
         // Cache columns.
         let columns = {
             let mut cache = world.resource_mut::<ParticleCache<V>>();

@@ -1,8 +1,8 @@
 //! `mpirun -n 2 terrasph run …` (the `mpi` feature, the MPI issue): two ranks write the
 //! CSV frames of one process byte for byte and its VTU frames as one piece per rank (a
 //! `.pvtu` over them) holding the same particles bit for bit (water and walls in 2D and 3D,
-//! dry and saturated soil), and its probe series (bit for bit but the sums over particles), and what ranks
-//! cannot do yet is refused. Needs Open
+//! dry and saturated soil, the heat plugin), and its probe series (bit for bit but the sums
+//! over particles). Needs Open
 //! MPI (`.ci/run` installs it; README, "Runs over MPI"); without the feature only the refusal
 //! of a launch under MPI is tested.
 
@@ -187,30 +187,27 @@ fn two_ranks_write_the_frames_of_the_jet_and_the_gated_dam_break_of_one_process(
     assert_eq!(one_and_two_ranks("mpi-gate", &gate, None), 6, "frames 0 to 2, CSV and VTU");
 }
 
+/// The heat plugin (from outside the engine; it says it runs over ranks and carries its
+/// temperature to ghosts and migrants): warm water in the still tank, its frames (the
+/// temperature a column of each) those of one process.
 #[cfg(feature = "mpi")]
 #[test]
-fn what_two_ranks_cannot_do_yet_is_refused_with_exit_2() {
-    let dir = temp_dir("mpi-refused");
-    let run = |args: Vec<String>| {
-        let mut a = vec!["run".to_string()];
-        a.extend(args);
-        a.extend(["--out".into(), dir.join("out").display().to_string(), "-q".into()]);
-        mpirun(2, &a)
-    };
-    // the heat plugin keeps a temperature per particle, which ranks do not exchange yet
+fn two_ranks_write_the_frames_of_warm_water_with_the_heat_plugin_of_one_process() {
+    let dir = temp_dir("mpi-heat");
     let text = std::fs::read_to_string(assets().join("hydrostatic.ron")).unwrap();
     let end = text.rfind(')').unwrap();
-    let heat = r#"plugins: { "heat": (materials: { "water": (conductivity: 0.6, heat_capacity: 4180.0, initial: 293.15) }) },"#;
+    let heat = r#"plugins: { "heat": (materials: { "water": (conductivity: 500.0, heat_capacity: 4180.0, initial: 293.15) }, regions: [(min: (0.0, 0.0), max: (0.5, 1.0), temperature: 353.15)]) },"#;
     let file = dir.join("heated.ron");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(&file, format!("{}{heat}\n{}", &text[..end], &text[end..])).unwrap();
-    let heated = run(vec![file.display().to_string(), "--set".into(), "time.end=0.01".into()]);
-    assert_exit(&heated, 2);
-    assert!(
-        stderr(&heated).contains("cannot run over 2 ranks: the scene needs the `heat` plugin, which a run over several ranks does not support yet"),
-        "{}",
-        stderr(&heated)
-    );
+    let args = vec![
+        file.display().to_string(),
+        "--set".into(),
+        "time.end=0.1".into(),
+        "--set".into(),
+        "output.every=0.05".into(),
+    ];
+    assert_eq!(one_and_two_ranks("mpi-heat-run", &args, None), 6, "frames 0 to 2, CSV and VTU");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -171,6 +171,13 @@ impl<V: Vector> Scene<V> {
         for p in &scene.plugins.0 {
             p.build(world, &mut schedule);
         }
+        let rank_plugins = plugins
+            .iter()
+            .filter(|p| p.supports_ranks())
+            .map(|p| p.name())
+            .chain(scene.plugins.0.iter().filter(|p| p.supports_ranks()).map(|p| p.name()))
+            .collect();
+        world.insert_resource(crate::ground::plugin::RankPlugins(rank_plugins));
         crate::services::energy::init_budget::<V>(world);
         schedule.initialize(world).map_err(|e| BuildError::Schedule(format!("{e}")))?;
         Ok(Simulation {

@@ -14,7 +14,20 @@ pub trait SphPlugin<V: Vector>: Send + Sync {
     fn name(&self) -> &'static str;
     /// Insert resources and add systems into the stage sets.
     fn build(&self, world: &mut World, schedule: &mut Schedule);
+    /// Whether this plugin's physics runs over several ranks (`Simulation::decompose`): every
+    /// per-particle value it keeps across steps travels with ghosts and migrants
+    /// (`services::halo_record::add_halo_field`, also for each checkpoint field it registers),
+    /// and its passes read particles only through the cache's neighbour list, within one
+    /// support. Default `false`: a decomposed run refuses the scene, naming the plugin.
+    fn supports_ranks(&self) -> bool {
+        false
+    }
 }
+
+/// Resource: the names of the scene's plugins that say they run over several ranks
+/// ([`SphPlugin::supports_ranks`]), recorded when the simulation is built.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct RankPlugins(pub Vec<&'static str>);
 
 /// Names of the systems in a built schedule, in execution order (for tests and the log).
 pub fn system_names(schedule: &Schedule) -> Vec<String> {

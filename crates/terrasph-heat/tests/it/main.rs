@@ -4,4 +4,5 @@
 //! engine is compiled and optimised once for all of them, not once per file.
 
 mod conduction;
+mod ranks;
 mod scenario;
