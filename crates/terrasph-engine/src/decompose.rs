@@ -56,9 +56,9 @@ impl<V: Vector> Simulation<V> {
     /// checkpoint's reference), which is where the interrupted run cut them: the resumed
     /// run goes on bit for bit on any number of ranks.
     pub fn decompose_into(&mut self, comm: Comm, slabs: Option<Slabs>) -> Result<(), DecomposeError> {
-        let says_so = self.world.get_resource::<crate::ground::plugin::RankPlugins>().map(|r| r.0.clone());
+        let says_so = self.world.get_resource::<crate::ground::plugin::RankPlugins>();
         for p in &self.plugins {
-            if !DECOMPOSED_PLUGINS.contains(p) && !says_so.as_ref().is_some_and(|r| r.contains(p)) {
+            if !DECOMPOSED_PLUGINS.contains(p) && !says_so.is_some_and(|r| r.0.contains(p)) {
                 return Err(DecomposeError::Plugin(p));
             }
         }

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use crate::vtu::{attr, push_time_value, read_vtu_points, tags, xml_attr};
+use crate::vtu::{attr, point_arrays, push_time_value, read_vtu_points, tags, xml_attr};
 use crate::{FieldData, Frame, OutputError, atomic_write};
 
 /// The file name (in `vtu/`) of rank `rank`'s piece of frame `index`.
@@ -44,21 +44,6 @@ impl PieceDir {
             .map_err(|error| OutputError::CreateDir { path: self.vtu.clone(), error })?;
         crate::write_vtu(&self.path(frame.index, rank), frame)
     }
-}
-
-/// `(name, VTK type, components)` of the point arrays [`crate::write_vtu`] writes for
-/// `frame`, in its order.
-fn point_arrays(frame: &Frame) -> Vec<(&str, &'static str, usize)> {
-    let mut arrays = vec![("id", "Int64", 1), ("phase", "Int32", 1)];
-    for f in &frame.fields {
-        arrays.push(match f.data {
-            FieldData::Scalar(_) => (f.name.as_str(), "Float64", 1),
-            FieldData::Vector(_) => (f.name.as_str(), "Float64", 3),
-            FieldData::Int(_) => (f.name.as_str(), "Int64", 1),
-            FieldData::SymTensor(_) => (f.name.as_str(), "Float64", 6),
-        });
-    }
-    arrays
 }
 
 /// Writes the `.pvtu` at `path` (atomically) over the pieces `sources` (file names relative

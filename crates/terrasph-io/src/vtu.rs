@@ -149,12 +149,10 @@ pub(crate) fn push_time_value(xml: &mut String, time: f64) {
     xml.push_str("    </FieldData>\n");
 }
 
-/// Writes `frame` as a VTU file at `path` (atomically).
-pub fn write_vtu(path: &Path, frame: &Frame) -> Result<(), OutputError> {
-    frame.validate().map_err(|e| OutputError::Invalid { path: path.to_path_buf(), reason: e.to_string() })?;
+/// The data blocks of `frame`'s VTU file, in file order: (section, name, payload), section
+/// 0 = Points, 1 = Cells, 2 = PointData.
+fn blocks(frame: &Frame) -> Vec<(u8, &str, Payload<'_>)> {
     let n = frame.len();
-
-    // (section, name, payload); section 0 = Points, 1 = Cells, 2 = PointData.
     let mut blocks: Vec<(u8, &str, Payload)> = vec![
         (0, "Points", Payload::Points(&frame.positions)),
         (1, "connectivity", Payload::Connectivity(n)),
@@ -172,6 +170,24 @@ pub fn write_vtu(path: &Path, frame: &Frame) -> Result<(), OutputError> {
         };
         blocks.push((2, &f.name, p));
     }
+    blocks
+}
+
+/// `(name, VTK type, components)` of the point arrays [`write_vtu`] writes for `frame`, in
+/// file order (a `.pvtu` over such files lists the same).
+pub(crate) fn point_arrays(frame: &Frame) -> Vec<(&str, &'static str, usize)> {
+    blocks(frame)
+        .into_iter()
+        .filter(|b| b.0 == 2)
+        .map(|(_, name, p)| (name, p.vtk_type(), p.components()))
+        .collect()
+}
+
+/// Writes `frame` as a VTU file at `path` (atomically).
+pub fn write_vtu(path: &Path, frame: &Frame) -> Result<(), OutputError> {
+    frame.validate().map_err(|e| OutputError::Invalid { path: path.to_path_buf(), reason: e.to_string() })?;
+    let n = frame.len();
+    let blocks = blocks(frame);
 
     let mut xml = String::new();
     let mut offset = 0usize;
