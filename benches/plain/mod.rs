@@ -489,7 +489,7 @@ impl PlainSim {
                         }
                     });
                     let (_, j) = best?;
-                    let (n, depth) = model.normal_by_id.get(cache.id[j] as usize).copied().flatten()?;
+                    let (n, depth) = model.normal(cache.id[j])?;
                     let behind = (cache.pos[i] - cache.pos[j]).dot(n) - depth;
                     (behind < -WALL_TOLERANCE * dx).then_some(cache.id[i])
                 })

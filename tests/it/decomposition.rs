@@ -8,7 +8,7 @@ use std::sync::Arc;
 use terrasph::engine::checkpoint::Checkpoint;
 use terrasph::engine::decompose::DecomposeError;
 use terrasph::engine::ground::cache::ParticleCache;
-use terrasph::engine::ground::comm::{Comm, ThreadComm};
+use terrasph::engine::ground::comm::{Comm, Communicator, ThreadComm};
 use terrasph::engine::services::domains::Domains;
 use terrasph::engine::services::halo::Halo;
 use terrasph::engine::{SceneDimension, Simulation};
@@ -45,8 +45,17 @@ fn run<V: SceneDimension + terrasph::core::Vector>(
     ranks: usize,
     steps: u64,
 ) -> Outcome {
+    run_shares(|_| build(), ranks, steps)
+}
+
+/// [`run`], each rank built by `build(Some((rank, ranks)))` (one process: `build(None)`).
+fn run_shares<V: SceneDimension + terrasph::core::Vector>(
+    build: impl Fn(Option<(usize, usize)>) -> Simulation<V> + Sync,
+    ranks: usize,
+    steps: u64,
+) -> Outcome {
     let one = |comm: Option<ThreadComm>| {
-        let mut sim = build();
+        let mut sim = build(comm.as_ref().map(|c| (c.rank(), c.size())));
         let comm_given = comm.is_some();
         if let Some(c) = comm {
             sim.decompose(Comm(Arc::new(c))).unwrap();
@@ -228,6 +237,82 @@ fn a_saturated_column_on_two_thread_ranks_is_bit_identical_to_one_process() {
     let rel = same_as_one_process("saturated column, 2 ranks", &one, &split);
     assert!(split.ghosts > 0);
     assert!(rel < 1e-12, "energy budget {rel:e} of its total");
+}
+
+/// Each rank built as its share of the scene (`Scene::build_rank`: only the particles of its
+/// box spawned, so its memory holds its share and not the whole scene) runs as one process,
+/// bit for bit: walls fixed and moving, soil, saturated soil on held particles, a nozzle, the
+/// water–soil interface, 2D and 3D, two to four ranks. Right after the build each rank holds
+/// only its own particles, together every particle once; and a share decomposed as another
+/// rank is refused.
+#[test]
+fn ranks_that_build_only_their_share_run_as_one_process() {
+    type Scenes2 = [(&'static str, &'static [&'static str], u64, &'static [usize]); 7];
+    let scenes: Scenes2 = [
+        ("dam_break.ron", &["resolution.dx=0.0073", "probes=[]"], 300, &[2, 3, 4]),
+        ("dam_break_gate.ron", &[], 300, &[2]),
+        ("paddle.ron", &[], 300, &[2]),
+        ("column_collapse.ron", &["resolution.dx=0.01"], 500, &[2]),
+        ("saturated_column.ron", &[], 200, &[2]),
+        ("jet_saturated.ron", &["resolution.dx=0.01"], 400, &[2]),
+        ("water_on_sand.ron", &[], 300, &[2]),
+    ];
+    for (file, sets, steps, ranks) in scenes {
+        let scene =
+            || terrasph::engine::from_scenario::scene_from_scenario(&common::load(file, sets)).unwrap();
+        let one = run(|| scene().build().unwrap(), 0, steps);
+        for &n in ranks {
+            let held: Vec<usize> = (0..n).map(|r| scene().build_rank(r, n).unwrap().owned_count()).collect();
+            let total = scene().build().unwrap().owned_count();
+            assert_eq!(held.iter().sum::<usize>(), total, "{file}, {n} ranks: every particle once: {held:?}");
+            assert!(held.iter().all(|&k| k < total), "{file}, {n} ranks: each a share: {held:?}");
+            let split = run_shares(
+                |share| match share {
+                    Some((r, n)) => scene().build_rank(r, n).unwrap(),
+                    None => scene().build().unwrap(),
+                },
+                n,
+                steps,
+            );
+            let rel = same_as_one_process(&format!("{file}, {n} ranks, built as shares"), &one, &split);
+            assert!(rel < 1e-12, "{file}: energy budget {rel:e} of its total");
+        }
+    }
+    let scene3 = || {
+        let s = common::load("dam_break_3d.ron", &["resolution.dx=0.04", "probes=[]"]);
+        terrasph::engine::from_scenario::scene3_from_scenario(&s).unwrap()
+    };
+    // a particle wall that moves through the cut: its particles spawned by their owner
+    let one = run(|| piston_scene().build().unwrap(), 0, 400);
+    let split = run_shares(
+        |share| match share {
+            Some((r, n)) => piston_scene().build_rank(r, n).unwrap(),
+            None => piston_scene().build().unwrap(),
+        },
+        2,
+        400,
+    );
+    assert!(split.migrated > 0, "the piston's particles crossed the cut");
+    same_as_one_process("piston, 2 ranks, built as shares", &one, &split);
+    let one = run::<DVec3>(|| scene3().build().unwrap(), 0, 40);
+    for n in [2, 4] {
+        let split = run_shares::<DVec3>(
+            |share| match share {
+                Some((r, n)) => scene3().build_rank(r, n).unwrap(),
+                None => scene3().build().unwrap(),
+            },
+            n,
+            40,
+        );
+        same_as_one_process(&format!("3D dam break, {n} ranks, built as shares"), &one, &split);
+    }
+    // a share is decomposed as the rank it was built for
+    let mut wrong = scene3().build_rank(1, 2).unwrap();
+    let c = ThreadComm::group(1).remove(0);
+    assert_eq!(
+        wrong.decompose(Comm(Arc::new(c))).unwrap_err().to_string(),
+        "the simulation was built as rank 1's share of 2, but is decomposed as rank 0 of 1: build it with Scene::build_rank(0, 1)"
+    );
 }
 
 #[test]
@@ -704,13 +789,9 @@ fn a_jet_on_two_thread_ranks_is_bit_identical_to_one_process() {
     assert!(resumed == straight.bits, "a checkpoint of the jet on 2 ranks resumed on 3");
 }
 
-/// Moving walls: a rising repulsive gate (the gated dam break), a turning repulsive paddle,
-/// and a particle piston pushed through the cut (its wall particles handed from rank to
-/// rank with their motion); the walls' work enters every rank's budget summed over the ranks.
-#[test]
-fn moving_walls_on_two_thread_ranks_are_bit_identical_to_one_process() {
-    let piston = || {
-        let ron = r#"(
+/// Water pushed by a particle piston, which runs through the cut of two ranks.
+fn piston_scene() -> terrasph::engine::Scene<DVec2> {
+    let ron = r#"(
     version: 1,
     name: "piston",
     resolution: (dx: 0.01),
@@ -724,9 +805,16 @@ fn moving_walls_on_two_thread_ranks_are_bit_identical_to_one_process() {
     ],
     output: (every: 0.1),
 )"#;
-        let s = terrasph::scenario::load_str(ron, "piston.ron", &[]).unwrap_or_else(|e| panic!("{e}"));
-        terrasph::engine::from_scenario::scene_from_scenario(&s).unwrap().build().unwrap()
-    };
+    let s = terrasph::scenario::load_str(ron, "piston.ron", &[]).unwrap_or_else(|e| panic!("{e}"));
+    terrasph::engine::from_scenario::scene_from_scenario(&s).unwrap()
+}
+
+/// Moving walls: a rising repulsive gate (the gated dam break), a turning repulsive paddle,
+/// and a particle piston pushed through the cut (its wall particles handed from rank to
+/// rank with their motion); the walls' work enters every rank's budget summed over the ranks.
+#[test]
+fn moving_walls_on_two_thread_ranks_are_bit_identical_to_one_process() {
+    let piston = || piston_scene().build().unwrap();
     let one = run(piston, 0, 1000);
     let split = run(piston, 2, 1000);
     assert!(split.migrated > 40, "the piston's particles crossed the cut ({} handed on)", split.migrated);

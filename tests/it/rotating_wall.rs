@@ -116,7 +116,8 @@ fn water_spins_up_in_a_turning_container_whose_particles_follow_the_rotation() {
     let mass = 1000.0 * 0.005 * 0.005;
     // the radius of the disk of the water's area (the lattice inside the 32-gon)
     let radius = (water.len() as f64 * 0.005 * 0.005 / std::f64::consts::PI).sqrt();
-    let rest_normals = sim.world.resource::<WallParticleModel<DVec2>>().normal_by_id.clone();
+    let rest = sim.world.resource::<WallParticleModel<DVec2>>().clone();
+    let rest_normals = |id: u64| rest.normal(id);
     let mut behind = f64::NEG_INFINITY;
     let mut next = dt_out;
     while sim.clock().time < t_end - 1e-12 {
@@ -142,8 +143,8 @@ fn water_spins_up_in_a_turning_container_whose_particles_follow_the_rotation() {
         off = off.max((p.x - want).length());
         let r = p.x - CENTRE;
         slow = slow.max((p.v - OMEGA * DVec2::new(-r.y, r.x)).length());
-        let (n0, d0) = rest_normals[p.id as usize].unwrap();
-        let (n, d) = model.normal_by_id[p.id as usize].unwrap();
+        let (n0, d0) = rest_normals(p.id).unwrap();
+        let (n, d) = model.normal(p.id).unwrap();
         assert_eq!(d, d0);
         bent = bent.max((n - turn2(n0, OMEGA * (t - dt))).length());
     }
@@ -187,7 +188,8 @@ fn a_3d_box_wall_turns_about_its_axis() {
     let (c, axis) = (DVec3::splat(0.2), DVec3::new(1.0, 2.0, 0.5).normalize());
     let rot = DMat3::from_axis_angle(axis, 1.5 * 0.02);
     let mut sim = turned_tank("walls.0.model=Particles(layers: 3)");
-    let rest_normals = sim.world.resource::<WallParticleModel<DVec3>>().normal_by_id.clone();
+    let rest = sim.world.resource::<WallParticleModel<DVec3>>().clone();
+    let rest_normals = |id: u64| rest.normal(id);
     // half way: turning at omega x (x - c)
     while sim.clock().time < 0.01 {
         sim.step().unwrap();
@@ -207,8 +209,8 @@ fn a_3d_box_wall_turns_about_its_axis() {
         n += 1;
         off = off.max((p.x - (c + rot * (p.x0 - c))).length());
         moving = moving.max(p.v.length());
-        let (n0, _) = rest_normals[p.id as usize].unwrap();
-        bent = bent.max((model.normal_by_id[p.id as usize].unwrap().0 - rot * n0).length());
+        let (n0, _) = rest_normals(p.id).unwrap();
+        bent = bent.max((model.normal(p.id).unwrap().0 - rot * n0).length());
     }
     assert_eq!(n, 3108);
     assert!(off < 1e-12, "a wall particle is {off:e} m off c + R(x0 - c)");

@@ -65,6 +65,16 @@ pub fn build_simulation<V: CliDimension>(
     path: &Path,
     scenario: &Scenario,
 ) -> Result<Simulation<V>, CliError> {
+    build_share::<V>(path, scenario, None)
+}
+
+/// [`build_simulation`], or with `share = Some((rank, ranks))` only that rank's share of the
+/// particles ([`terrasph_engine::Scene::build_rank`], for a fresh run over MPI).
+pub fn build_share<V: CliDimension>(
+    path: &Path,
+    scenario: &Scenario,
+    share: Option<(usize, usize)>,
+) -> Result<Simulation<V>, CliError> {
     let file = || path.display().to_string();
     scene_of::<V>(scenario)
         .map_err(anyhow::Error::from)
@@ -72,7 +82,13 @@ pub fn build_simulation<V: CliDimension>(
             V::apply_sections(scenario, &mut scene)?;
             Ok(scene)
         })
-        .and_then(|scene| scene.build().map_err(anyhow::Error::from))
+        .and_then(|scene| {
+            match share {
+                Some((rank, ranks)) => scene.build_rank(rank, ranks),
+                None => scene.build(),
+            }
+            .map_err(anyhow::Error::from)
+        })
         .with_context(file)
         .map_err(CliError::bad_input)
 }

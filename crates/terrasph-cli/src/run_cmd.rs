@@ -11,7 +11,7 @@ use terrasph_engine::{EndReason, OutputPlan, Simulation, Summary};
 use terrasph_io::{Formats, OutputDir};
 use terrasph_scenario::Scenario;
 
-use crate::check_cmd::{CliDimension, build_simulation, format_sig, load_scenario};
+use crate::check_cmd::{CliDimension, build_share, format_sig, load_scenario};
 use crate::cli::{RunArgs, Verbosity};
 use crate::error::CliError;
 use crate::progress::{Mode, Progress, format_duration};
@@ -39,7 +39,8 @@ fn run_in<V: CliDimension>(
     let scenario = scenario.clone();
     let ranks = crate::ranks::from_launcher()?;
     let threads = configure_threads(args.threads);
-    let mut sim = build_simulation::<V>(path, &scenario)?;
+    // over ranks, each builds only its share of the particles
+    let mut sim = build_share::<V>(path, &scenario, ranks.as_ref().map(|r| (r.rank, r.size)))?;
     let dir = args.out.clone().unwrap_or_else(|| default_out_dir(&scenario.name));
     let plan = output_plan(&scenario);
     if let Some(ranks) = &ranks {
@@ -306,10 +307,14 @@ fn print_summary(s: &Summary, dir: &Path) {
         let each: Vec<String> = times.iter().map(|t| format!("{t:.2}")).collect();
         let spread =
             if mean > 0.0 { format!("; slowest / mean {:.2}", slowest / mean) } else { String::new() };
+        // each rank's peak memory, where the system says
+        let peaks: Option<Vec<String>> =
+            h.by_rank.iter().map(|l| l.peak_bytes.map(|b| format!("{:.0}", b as f64 / 1e6))).collect();
+        let memory = peaks.map_or(String::new(), |p| format!("; peak MB by rank {}", p.join(" / ")));
         line(
             "ranks",
             format!(
-                "{} (compute s by rank {}{spread}; boxes re-cut {} times)",
+                "{} (compute s by rank {}{spread}; boxes re-cut {} times{memory})",
                 h.ranks,
                 each.join(" / "),
                 h.recuts

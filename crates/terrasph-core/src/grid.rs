@@ -71,6 +71,25 @@ struct SortEntry {
     id: u64,
 }
 
+/// Wrap a position into the box of the periodic axes `periodic` (identity on bounded axes).
+#[inline]
+pub fn wrap_periodic<V: Vector>(periodic: &[Option<PeriodicAxis>; 3], mut x: V) -> V {
+    for a in 0..V::DIM {
+        if let Some(p) = periodic[a] {
+            let l = p.length();
+            let mut v = x.get(a);
+            if v < p.min || v >= p.max {
+                v -= l * ((v - p.min) / l).floor();
+                if v >= p.max {
+                    v -= l;
+                }
+                x.set(a, v);
+            }
+        }
+    }
+    x
+}
+
 /// Largest number of cells a grid may have (memory guard: 8 bytes a cell).
 pub const MAX_CELLS: usize = 1 << 28;
 
@@ -171,23 +190,10 @@ impl<V: Vector> CellGrid<V> {
         self.any_periodic
     }
 
-    /// Wrap a position into the periodic box (identity on bounded axes).
+    /// Wrap a position into the periodic box (identity on bounded axes): [`wrap_periodic`].
     #[inline]
-    pub fn wrap(&self, mut x: V) -> V {
-        for a in 0..V::DIM {
-            if let Some(p) = self.periodic[a] {
-                let l = p.length();
-                let mut v = x.get(a);
-                if v < p.min || v >= p.max {
-                    v -= l * ((v - p.min) / l).floor();
-                    if v >= p.max {
-                        v -= l;
-                    }
-                    x.set(a, v);
-                }
-            }
-        }
-        x
+    pub fn wrap(&self, x: V) -> V {
+        wrap_periodic(&self.periodic, x)
     }
 
     /// Minimum-image difference x_i − x_j on periodic axes.

@@ -6,7 +6,7 @@ use crate::ground::comm::Comm;
 use crate::ground::components::*;
 use crate::ground::config::SimConfig;
 use crate::ground::sets::{IntegrateSet, SphSet};
-use crate::services::domains::Domains;
+use crate::services::domains::{Domains, SpawnShare};
 use crate::services::halo::{self, Halo};
 use crate::simulation::{ParticleState, Simulation};
 use bevy_ecs::prelude::*;
@@ -29,6 +29,20 @@ pub enum DecomposeError {
         "the plugin value `{0}` is kept in checkpoints but not carried to the other ranks: its plugin should register it with `halo_record::add_halo_field` too"
     )]
     NotCarried(&'static str),
+    /// Built as one rank's share ([`crate::Scene::build_rank`]) of another rank or size.
+    #[error(
+        "the simulation was built as rank {built_rank}'s share of {built_ranks}, but is decomposed as rank {rank} of {ranks}: build it with Scene::build_rank({rank}, {ranks})"
+    )]
+    Share {
+        /// The rank it was built for.
+        built_rank: usize,
+        /// Of how many.
+        built_ranks: usize,
+        /// The communicator's rank.
+        rank: usize,
+        /// Its size.
+        ranks: usize,
+    },
     /// Already decomposed, or stepped, or given an output folder.
     #[error("decompose a simulation right after it is built, before it steps or writes ({0})")]
     TooLate(&'static str),
@@ -86,6 +100,18 @@ impl<V: Vector> Simulation<V> {
         {
             return Err(DecomposeError::NotCarried(f.name));
         }
+        // built as one rank's share: its boxes, which its particles were chosen by
+        let share = self.world.get_resource::<SpawnShare>().cloned();
+        if let Some(s) = &share
+            && (s.rank != comm.rank() || s.domains.ranks != comm.size())
+        {
+            return Err(DecomposeError::Share {
+                built_rank: s.rank,
+                built_ranks: s.domains.ranks,
+                rank: comm.rank(),
+                ranks: comm.size(),
+            });
+        }
         let (grid, reference) = {
             let cache = self.world.resource::<ParticleCache<V>>();
             (cache.grid.clone(), cache.skin.pending.clone())
@@ -116,19 +142,34 @@ impl<V: Vector> Simulation<V> {
                 && d.cuts.iter().all(|c| c.axis < V::DIM)
                 && d.periodic == periodic
         };
-        let domains = match domains.filter(fits) {
-            Some(d) => d,
-            None => Domains::by_count(wrapped.iter().map(|p| p.1).collect(), comm.size(), periodic),
+        let domains = match (&share, domains.filter(fits)) {
+            (Some(s), _) => s.domains.clone(),
+            (None, Some(d)) => d,
+            (None, None) => Domains::by_count(wrapped.iter().map(|p| p.1).collect(), comm.size(), periodic),
         };
         match reference.filter(|r| r.len() == wrapped.len()) {
             // resumed: owned particles and ghosts as the interrupted run's last rebuild left them
             Some(r) => halo::resume_halo::<V>(&mut self.world, domains, (depth, width), comm.rank(), &r),
             None => {
-                let mine: Vec<Entity> =
-                    wrapped.iter().filter(|(_, x)| domains.owner(*x) == comm.rank()).map(|p| p.0).collect();
-                crate::services::halo_record::keep_in_id_order::<V>(&mut self.world, &mine);
+                // a share holds its own particles only, in the build's order already
+                if share.is_none() {
+                    let mine: Vec<Entity> = wrapped
+                        .iter()
+                        .filter(|(_, x)| domains.owner(*x) == comm.rank())
+                        .map(|p| p.0)
+                        .collect();
+                    crate::services::halo_record::keep_in_id_order::<V>(&mut self.world, &mine);
+                }
                 self.world.insert_resource(Halo::<V>::new(domains, depth, width));
             }
+        }
+        if share.is_some() {
+            self.world.remove_resource::<SpawnShare>();
+            // the initial budget of the whole scene, from every rank's share
+            let terms = crate::services::energy::initial_terms::<V>(&mut self.world);
+            let by_rank: Vec<[f64; 6]> =
+                comm.gather_f64(&terms).iter().map(|t| std::array::from_fn(|k| t[k])).collect();
+            crate::services::energy::set_initial_budget::<V>(&mut self.world, &by_rank);
         }
         // the communicator clocked, so a rank's compute time can be told from its waits
         let clocked = std::sync::Arc::new(crate::ground::comm::Clocked::new(comm.0.clone()));
@@ -191,8 +232,8 @@ impl<V: Vector> Simulation<V> {
         self.world.get_resource::<Comm>().map(|c| (c.rank(), c.size()))
     }
 
-    /// Gathers every rank's load (its particles, ghosts and compute and exchange times so
-    /// far) for the summary's `halo.by_rank`: a collective call in a decomposed run, which
+    /// Gathers every rank's load (its particles, ghosts, compute and exchange times so far
+    /// and its process's peak resident size) for the summary's `halo.by_rank`: a collective call in a decomposed run, which
     /// every rank makes once its stepping ended; nothing in one process.
     pub fn gather_rank_loads(&mut self) {
         let owned = self.owned_count();
@@ -201,7 +242,9 @@ impl<V: Vector> Simulation<V> {
             return;
         };
         let l = h.load(owned);
-        let row = [l.owned as f64, l.ghosts as f64, l.compute_seconds, l.exchange_seconds, l.comm_seconds];
+        let peak = crate::ground::profile::peak_resident_bytes().map_or(f64::NAN, |b| b as f64);
+        let row =
+            [l.owned as f64, l.ghosts as f64, l.compute_seconds, l.exchange_seconds, l.comm_seconds, peak];
         let loads = comm
             .gather_f64(&row)
             .iter()
@@ -211,6 +254,7 @@ impl<V: Vector> Simulation<V> {
                 compute_seconds: r[2],
                 exchange_seconds: r[3],
                 comm_seconds: r[4],
+                peak_bytes: (!r[5].is_nan()).then_some(r[5] as u64),
             })
             .collect();
         self.world.resource_mut::<Halo<V>>().loads = loads;

@@ -138,13 +138,14 @@ fn one_and_ranks(ranks: usize, tag: &str, args: &[String], sums: Option<&[&str]>
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(two.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["ranks"], ranks);
-    // every rank's load: its particles and a compute time
+    // every rank's load: its particles, a compute time and (on Linux) its peak memory
     let loads = summary["halo"]["by_rank"].as_array().unwrap();
     assert_eq!(loads.len(), ranks);
     assert!(
-        loads
-            .iter()
-            .all(|l| l["compute_seconds"].as_f64().unwrap() > 0.0 && l["owned"].as_u64().unwrap() > 0)
+        loads.iter().all(|l| l["compute_seconds"].as_f64().unwrap() > 0.0
+            && l["owned"].as_u64().unwrap() > 0
+            && l["peak_bytes"].as_u64().is_some_and(|b| b > 0)),
+        "{loads:?}"
     );
     let steps = |d: &Path| {
         let s: serde_json::Value =

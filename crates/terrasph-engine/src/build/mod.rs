@@ -17,6 +17,7 @@ use crate::ground::scene_spec::SceneParts;
 use crate::physics::core_plugin::CorePlugin;
 use crate::physics::models::{BuiltinParts, builtin_setups};
 use crate::scene::{Scene, up_axis};
+use crate::services::domains::SpawnShare;
 use crate::services::probes::{ProbeKind, ProbePhase, ProbeSet};
 use crate::simulation::Simulation;
 use bevy_ecs::prelude::*;
@@ -41,6 +42,7 @@ pub trait SceneDimension: Vector {
         scene: Scene<Self>,
         world: &mut World,
         schedule: Schedule,
+        share: Option<(usize, usize)>,
     ) -> Result<Simulation<Self>, BuildError>;
 }
 
@@ -53,8 +55,9 @@ macro_rules! scene_dimension {
                 scene: Scene<Self>,
                 world: &mut World,
                 schedule: Schedule,
+                share: Option<(usize, usize)>,
             ) -> Result<Simulation<Self>, BuildError> {
-                scene.build_generic(world, schedule)
+                scene.build_generic(world, schedule, share)
             }
         }
     )*};
@@ -66,6 +69,17 @@ impl<V: SceneDimension> Scene<V> {
     /// water systems only with a water material, wall systems only with walls.
     pub fn build(self) -> Result<Simulation<V>, BuildError> {
         self.build_in(World::new())
+    }
+
+    /// [`Scene::build`] of rank `rank`'s share of a run over `ranks` (the MPI issue: a rank's
+    /// memory holds its share of the scene, not all of it): every check runs on the whole
+    /// scene, the boxes are cut by count over all its particles where they start, as
+    /// [`Simulation::decompose`] would cut them, and only the particles in this rank's box
+    /// are spawned. Then call [`Simulation::decompose`] with the communicator of that rank and
+    /// size (it refuses another), before the first step: the run is the one that building
+    /// the whole scene on every rank gives, bit for bit (`tests/it/decomposition.rs`).
+    pub fn build_rank(self, rank: usize, ranks: usize) -> Result<Simulation<V>, BuildError> {
+        V::build_scene(self, &mut World::new(), Schedule::default(), Some((rank, ranks.max(1))))
     }
 
     /// [`Scene::build`] into an existing `world` (e.g. a bevy `App`'s, whose resources it
@@ -85,14 +99,19 @@ impl<V: SceneDimension> Scene<V> {
         world: &mut World,
         schedule: Schedule,
     ) -> Result<Simulation<V>, BuildError> {
-        V::build_scene(self, world, schedule)
+        V::build_scene(self, world, schedule, None)
     }
 }
 
 impl<V: Vector> Scene<V> {
     /// The body of [`Scene::build_onto`], generic over the vector type; compiled in this crate
     /// for the two [`SceneDimension`]s.
-    fn build_generic(self, world: &mut World, schedule: Schedule) -> Result<Simulation<V>, BuildError> {
+    fn build_generic(
+        self,
+        world: &mut World,
+        schedule: Schedule,
+        share: Option<(usize, usize)>,
+    ) -> Result<Simulation<V>, BuildError> {
         let mut schedule = schedule;
         let scene = self;
         if scene.particles.is_empty() && scene.inflows.is_empty() {
@@ -110,7 +129,7 @@ impl<V: Vector> Scene<V> {
             outlets: &scene.outlets,
         });
         let mut state = scene.set_up_materials(&context, &setups)?;
-        scene.spawn_bodies(&setups, &mut state);
+        scene.number_bodies(&mut state);
         for s in &mut setups {
             s.check(&context, &mut state)?;
         }
@@ -137,6 +156,12 @@ impl<V: Vector> Scene<V> {
         };
         let cache = ParticleCache::new(&config)?;
         let particle_count = state.next_id as usize; // bodies and wall particles (not the wall end points)
+        // one rank's share: cut by count over every particle where it starts, as a
+        // decomposition of the whole scene would cut (the points of the ids come first)
+        let share = share.map(|(rank, ranks)| {
+            SpawnShare::by_count(&state.points[..particle_count], scene.periodic, rank, ranks)
+        });
+        scene.spawn_bodies(&setups, &mut state, share.as_ref());
         let stage = StepStage { current: 0, count: scene.integrator.stages() };
         let clock = SimClock { stop_at: Some(scene.end_time), ..SimClock::default() };
         let probe_set = scene.probe_set(&state);
@@ -154,6 +179,10 @@ impl<V: Vector> Scene<V> {
         let mut plugins: Vec<Box<dyn SphPlugin<V>>> = vec![Box::new(CorePlugin)];
         for s in setups {
             plugins.extend(s.plugins(&state));
+        }
+        if let Some(share) = share {
+            // the writes spawn this rank's particles only; `decompose` takes the boxes
+            world.insert_resource(share);
         }
         for write in std::mem::take(&mut state.writes) {
             write(world);
@@ -251,24 +280,35 @@ impl<V: Vector> Scene<V> {
         Ok(state)
     }
 
-    /// The bodies' particles, ids 0.. in scene order, at the hydrostatic density below their
-    /// free surface where their material has an equation of state: one batch of the
-    /// particles no setup claims, then each setup's batch ([`ModelSetup::spawn`]).
-    fn spawn_bodies(&self, setups: &Setups<'_, V>, state: &mut SetupState<V>) {
+    /// The bodies' particles get the ids 0.. in scene order, and their points.
+    fn number_bodies(&self, state: &mut SetupState<V>) {
+        state.points.extend(self.particles.iter().map(|p| p.x));
+        state.next_id += self.particles.len() as u64;
+        state.wall_of_id = vec![u16::MAX; state.next_id as usize];
+    }
+
+    /// The bodies' particles (ids 0.., [`Self::number_bodies`]), at the hydrostatic density
+    /// below their free surface where their material has an equation of state: one batch of
+    /// the particles no setup claims, then each setup's batch ([`ModelSetup::spawn`]), the
+    /// first writes; only those of `share` when building one rank's share.
+    fn spawn_bodies(&self, setups: &Setups<'_, V>, state: &mut SetupState<V>, share: Option<&SpawnShare>) {
         let (dx, dim) = (self.dx, V::DIM as i32);
         let (g, up) = (self.gravity.length(), up_axis(self.gravity));
         let claim: Vec<Option<usize>> =
             state.materials.iter().map(|m| setups.iter().position(|s| s.claims(m))).collect();
         let mut own: Vec<Vec<ParticleBundle<V>>> = setups.iter().map(|_| Vec::new()).collect();
-        let mut bundles = Vec::with_capacity(self.particles.len());
-        for p in &self.particles {
+        let mut bundles = Vec::with_capacity(self.particles.len() / share.map_or(1, |s| s.domains.ranks));
+        for (id, p) in self.particles.iter().enumerate() {
+            if share.is_some_and(|s| !s.keeps(p.x)) {
+                continue;
+            }
             let (rho0, eos) = (self.body_density(p.material), state.materials[p.material].eos);
             let rho = match (p.surface, eos) {
                 (Some(top), Some(t)) => t.density(rho0 * g * (top - p.x.dot(up)).max(0.0)),
                 _ => rho0,
             };
             let mut b = ParticleBundle::new(
-                state.next_id,
+                id as u64,
                 MaterialId(p.material as u16),
                 p.x,
                 p.v,
@@ -283,16 +323,15 @@ impl<V: Vector> Scene<V> {
                 Some(k) => own[k].push(b),
                 None => bundles.push(b),
             }
-            state.points.push(p.x);
-            state.next_id += 1;
         }
-        state.wall_of_id = vec![u16::MAX; state.next_id as usize];
-        state.writes.push(Box::new(move |w: &mut World| {
+        let mut writes: Vec<crate::ground::model_setup::WorldWrite> = vec![Box::new(move |w: &mut World| {
             w.spawn_batch(bundles);
-        }));
+        })];
         for (s, b) in setups.iter().zip(own) {
-            state.writes.extend(s.spawn(b));
+            writes.extend(s.spawn(b));
         }
+        // before the setups' own writes, as the bodies are the first particles
+        state.writes.splice(0..0, writes);
     }
 
     /// The probes with what they read: the walls by particle id, the repulsive segments, the

@@ -59,3 +59,12 @@ pub fn mark<const K: usize>(mut t: ResMut<StageTimes>) {
         t.last = None;
     }
 }
+
+/// This process's peak resident size so far \[B\] (`VmHWM` of `/proc/self/status`; None where
+/// the system has no such file): what a rank of a decomposed run held at most.
+pub fn peak_resident_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.trim_start_matches("VmHWM:").trim().trim_end_matches("kB").trim().parse().ok()?;
+    Some(kb * 1024)
+}

@@ -7,7 +7,9 @@
 //! halos hold far fewer ghosts than 64 thin slabs would (the model in `benches/README.md`). Only geometry lives here: `services::halo` decides who owns and who
 //! copies what with it.
 
-use terrasph_core::Vector;
+use bevy_ecs::prelude::*;
+use terrasph_core::grid::wrap_periodic;
+use terrasph_core::{PeriodicAxis, Vector};
 
 /// One cut of the bisection: positions whose coordinate `axis` is below `at` \[m\] go to the
 /// lower half of the node's ranks, the others (the cut itself included) to the upper half.
@@ -31,6 +33,50 @@ pub struct Domains {
     pub cuts: Vec<Cut>,
     /// Each axis's (min, max) when it is periodic \[m\], by axis.
     pub periodic: Vec<Option<(f64, f64)>>,
+}
+
+/// The share of a scene that one rank of a decomposed run spawns (`Scene::build_rank`): the
+/// boxes cut by count over every particle of the scene where it starts, and this rank. While
+/// the world holds it, the setups' writes spawn only the particles this rank owns
+/// ([`kept`]); `Simulation::decompose` then takes its boxes, so that each rank's peak memory
+/// holds its share of the particles and not the whole scene.
+#[derive(Resource, Clone, Debug)]
+pub struct SpawnShare {
+    /// The boxes, cut by count over the scene's particles ([`Domains::by_count`]).
+    pub domains: Domains,
+    /// This rank.
+    pub rank: usize,
+    /// The periodic axes, to wrap a position before it is looked up.
+    periodic: [Option<PeriodicAxis>; 3],
+}
+
+impl SpawnShare {
+    /// Rank `rank`'s share of `ranks`, the boxes cut by count over `points`, every particle's
+    /// starting position (unwrapped), as a decomposition would cut them after a full build.
+    pub fn by_count<V: Vector>(
+        points: &[V],
+        periodic: [Option<PeriodicAxis>; 3],
+        rank: usize,
+        ranks: usize,
+    ) -> SpawnShare {
+        let wrapped = points.iter().map(|x| wrap_periodic(&periodic, *x)).collect();
+        let bounds = (0..V::DIM).map(|a| periodic[a].map(|p| (p.min, p.max))).collect();
+        SpawnShare { domains: Domains::by_count(wrapped, ranks, bounds), rank, periodic }
+    }
+
+    /// Whether this rank owns a particle starting at `x`.
+    pub fn keeps<V: Vector>(&self, x: V) -> bool {
+        self.domains.owner(wrap_periodic(&self.periodic, x)) == self.rank
+    }
+}
+
+/// `items` without those another rank spawns when `world` is being built as one rank's share
+/// ([`SpawnShare`]; `at`: an item's starting position), all of them otherwise.
+pub fn kept<V: Vector, T>(world: &World, items: Vec<T>, at: impl Fn(&T) -> V) -> Vec<T> {
+    match world.get_resource::<SpawnShare>() {
+        Some(share) => items.into_iter().filter(|t| share.keeps(at(t))).collect(),
+        None => items,
+    }
 }
 
 /// Where the node of ranks `[a, b)` splits.

@@ -216,10 +216,16 @@ pub(crate) fn stored_energy(model: &Stored, mass: f64, rho: f64, p: f64, s: &Sym
 
 /// Sets the initial budget from the spawned state (called at the end of `Scene::build`).
 pub fn init_budget<V: Vector>(world: &mut World) {
+    let terms = initial_terms::<V>(world);
+    set_initial_budget::<V>(world, &[terms]);
+}
+
+/// What the initial budget is made of, over the particles `world` holds: kinetic energy K₀
+/// \[J\], stored energy E₀ \[J\], mass M \[kg\], the largest v² \[m²/s²\] and the lowest and
+/// highest position along the vertical \[m\] of the non-boundary particles.
+pub fn initial_terms<V: Vector>(world: &mut World) -> [f64; 6] {
     let models = stored_models(world.resource::<MaterialRegistry>(), world.get_resource::<StoredEnergies>());
-    let g = world.resource::<SimConfig<V>>().gravity;
-    let up = crate::ground::config::up_axis(g);
-    let dx = world.resource::<SimConfig<V>>().dx;
+    let up = crate::ground::config::up_axis(world.resource::<SimConfig<V>>().gravity);
     let mut q =
         world.query::<(&MaterialId, &Mass, &Position<V>, &Velocity<V>, &Density, &Pressure, &Stress)>();
     let (mut k, mut e, mut mass, mut v2max) = (0.0, 0.0, 0.0, 0.0f64);
@@ -235,6 +241,24 @@ pub fn init_budget<V: Vector>(world: &mut World) {
         v2max = v2max.max(v.0.length_squared());
         lo = lo.min(x.0.dot(up));
         hi = hi.max(x.0.dot(up));
+    }
+    [k, e, mass, v2max, lo, hi]
+}
+
+/// Sets the initial budget from the [`initial_terms`] of each rank's particles, in rank order
+/// (one process: one set of terms).
+pub fn set_initial_budget<V: Vector>(world: &mut World, by_rank: &[[f64; 6]]) {
+    let g = world.resource::<SimConfig<V>>().gravity;
+    let dx = world.resource::<SimConfig<V>>().dx;
+    let [mut k, mut e, mut mass, mut v2max, mut lo, mut hi] =
+        [0.0, 0.0, 0.0, 0.0, f64::INFINITY, f64::NEG_INFINITY];
+    for t in by_rank {
+        k += t[0];
+        e += t[1];
+        mass += t[2];
+        v2max = v2max.max(t[3]);
+        lo = lo.min(t[4]);
+        hi = hi.max(t[5]);
     }
     let height = if hi >= lo { hi - lo + dx } else { 0.0 };
     let mut scale = k + e + mass * g.length() * height + 0.5 * mass * v2max;

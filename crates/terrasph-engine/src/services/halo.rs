@@ -135,6 +135,9 @@ pub struct RankLoad {
     pub exchange_seconds: f64,
     /// Of which in the communicator's calls \[s\].
     pub comm_seconds: f64,
+    /// Its process's peak resident size when the loads were gathered \[B\] (None where the
+    /// system does not say; ranks as threads of one process share it).
+    pub peak_bytes: Option<u64>,
 }
 
 /// What `summary.json` reports of a decomposed run (rank 0's share, and every rank's load):
@@ -221,6 +224,7 @@ impl<V: Vector> Halo<V> {
             compute_seconds: self.compute_seconds,
             exchange_seconds: self.seconds,
             comm_seconds: self.comm_seconds,
+            peak_bytes: crate::ground::profile::peak_resident_bytes(),
         }
     }
 }

@@ -138,8 +138,7 @@ pub fn wall_checks<V: Vector>(
                 cache.grid.for_each_candidate(i, |j| {
                     if boundary(j)
                         && (cache.pos[j] - cache.pos[i]).length_squared() <= reach2
-                        && let Some((n, depth)) =
-                            model.normal_by_id.get(cache.id[j] as usize).copied().flatten()
+                        && let Some((n, depth)) = model.normal(cache.id[j])
                     {
                         behind = behind.max((cache.pos[i] - cache.pos[j]).dot(n) - depth);
                     }

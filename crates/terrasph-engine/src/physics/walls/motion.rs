@@ -6,7 +6,7 @@
 //! their velocity the continuity, artificial-viscosity and no-slip terms ([`super::particles`]);
 //! the normals of a turning wall's particles turn with it, n = R(t) n_rest, and their
 //! centripetal acceleration a_w = ω × (ω × (x − c)) enters the wall pressure (the (g − a_w)
-//! of Adami, Hu & Adams 2012, Eq. 27; [`WallParticleModel::accel_by_id`]); a repulsive wall's
+//! of Adami, Hu & Adams 2012, Eq. 27; [`WallParticleModel::accel`]); a repulsive wall's
 //! ghost line (or 3D panel) moves and turns with it. Because the state is recomputed from the
 //! clock, a run resumed from a checkpoint places the walls exactly where an uninterrupted one
 //! does, and nothing depends on the thread count.
@@ -33,7 +33,7 @@ pub struct MovingWall<V: Vector> {
 /// A particle of a turning particle wall, whose normal and acceleration the motion changes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TurningParticle<V: Vector> {
-    /// Its id (index into [`WallParticleModel::normal_by_id`]).
+    /// Its id ([`WallParticleModel::slot`] gives its place in the by-wall tables).
     pub id: usize,
     /// Index into [`WallMotions::motions`].
     pub motion: u16,
@@ -120,12 +120,13 @@ fn turn_normals<V: Vector>(motions: &WallMotions<V>, t: f64, model: &mut WallPar
     let now: Vec<Pose<V>> = motions.motions.iter().map(|m| m.pose(t)).collect();
     for p in &motions.turning {
         let pose = &now[p.motion as usize];
+        let Some(k) = model.slot(p.id as u64) else { continue };
         if let Some((n, depth)) = p.normal
-            && let Some(slot) = model.normal_by_id.get_mut(p.id)
+            && let Some(slot) = model.normal_by_wall.get_mut(k)
         {
             *slot = Some((pose.turn_vector(n), depth));
         }
-        if let Some(a) = model.accel_by_id.get_mut(p.id) {
+        if let Some(a) = model.accel_by_wall.get_mut(k) {
             *a = pose.acceleration_at(pose.place(p.rest));
         }
     }
@@ -137,7 +138,7 @@ fn turn_normals<V: Vector>(motions: &WallMotions<V>, t: f64, model: &mut WallPar
 /// and the normals and accelerations of turning wall particles. Reads the clock, the stage
 /// and [`WallMotions`]; writes Position and Velocity of [`MovingWall`] particles, the
 /// segments of [`RepulsiveWalls`] and of the wall-force probes ([`ProbeSet`]), and
-/// `normal_by_id`/`accel_by_id` of [`WallParticleModel`] for turning walls.
+/// `normal_by_wall`/`accel_by_wall` of [`WallParticleModel`] for turning walls.
 pub fn move_walls<V: Vector>(
     clock: Res<SimClock>,
     stage: Option<Res<StepStage>>,

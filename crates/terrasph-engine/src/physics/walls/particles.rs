@@ -19,20 +19,46 @@ pub struct WallParticleModel<V: Vector> {
     pub rho0: f64,
     /// Sound speed of the mirrored material \[m/s\].
     pub c0: f64,
-    /// By particle id: tan δ of the soil–wall friction angle (∞: no cap).
-    pub friction_by_id: Vec<f64>,
+    /// The first wall particle's id: the tables below are by id − `first_id` (the wall
+    /// particles' ids follow the bodies'), so that they hold the walls only.
+    pub(crate) first_id: u64,
+    /// By wall particle: tan δ of the soil–wall friction angle (∞: no cap).
+    pub(crate) friction_by_wall: Vec<f64>,
     /// Whether walls are no-slip (else free slip), for every wall particle.
     pub no_slip: bool,
-    /// By particle id: the wall's unit normal into the fluid and the particle's depth behind
-    /// the wall surface \[m\]; `None` where unknown.
-    pub normal_by_id: Vec<Option<(V, f64)>>,
+    /// By wall particle: the wall's unit normal into the fluid and the particle's depth
+    /// behind the wall surface \[m\]; `None` where unknown.
+    pub(crate) normal_by_wall: Vec<Option<(V, f64)>>,
     /// Spacing dx \[m\] (floor of the fluid distance in the no-slip mirror).
     pub dx: f64,
-    /// By particle id: the wall particle's acceleration a_w \[m/s²\] in the (g − a_w) of
+    /// By wall particle: its acceleration a_w \[m/s²\] in the (g − a_w) of
     /// Eq. 27, the centripetal acceleration of a turning wall (written each evaluation by
     /// `motion::move_walls`); empty when no wall turns (then a_w = 0 everywhere: the
     /// translations are piecewise linear in time).
-    pub accel_by_id: Vec<V>,
+    pub(crate) accel_by_wall: Vec<V>,
+}
+
+impl<V: Vector> WallParticleModel<V> {
+    /// The index of particle `id` in the by-wall-particle tables (None before the walls').
+    #[inline]
+    pub fn slot(&self, id: u64) -> Option<usize> {
+        id.checked_sub(self.first_id).map(|k| k as usize)
+    }
+    /// The normal and depth of wall particle `id` (None where unknown or not a wall's).
+    #[inline]
+    pub fn normal(&self, id: u64) -> Option<(V, f64)> {
+        self.slot(id).and_then(|k| self.normal_by_wall.get(k).copied().flatten())
+    }
+    /// tan δ of wall particle `id` (∞ for any other particle).
+    #[inline]
+    pub fn friction(&self, id: u64) -> f64 {
+        self.slot(id).and_then(|k| self.friction_by_wall.get(k).copied()).unwrap_or(f64::INFINITY)
+    }
+    /// a_w of wall particle `id` (None when no wall turns).
+    #[inline]
+    pub fn accel(&self, id: u64) -> Option<V> {
+        self.slot(id).and_then(|k| self.accel_by_wall.get(k).copied())
+    }
 }
 
 /// The unit normal into the fluid of every wall particle, in the cache's sorted order (zero
@@ -61,7 +87,7 @@ pub const MAX_MIRROR_RATIO: f64 = 6.0;
 /// so no shear crosses the wall. v_w is the wall particle's own velocity (cache `vel`): zero
 /// for a fixed wall, ḋ(t) + ω × (x − c) for a moving one ([`super::motion`]); a_w = 0 for a
 /// translation (piecewise linear in time), the centripetal ω × (ω × (x − c)) for a turning wall
-/// ([`WallParticleModel::accel_by_id`]). Reads cache positions, velocities, densities,
+/// ([`WallParticleModel::accel`]). Reads cache positions, velocities, densities,
 /// pressures and the neighbour list (through [`BoundaryFluidRows`], derived again when the list
 /// was rebuilt); writes the wall particles' cache pressure, density, sound speed and
 /// `vel_visc`, and their normals into [`WallNormals`].
@@ -82,7 +108,7 @@ pub fn wall_normals<V: Vector>(cache: &ParticleCache<V>, model: &WallParticleMod
     out.resize(cache.len(), V::ZERO);
     for &w in &cache.boundary {
         let w = w as usize;
-        if let Some((n, _)) = model.normal_by_id.get(cache.id[w] as usize).copied().flatten() {
+        if let Some((n, _)) = model.normal(cache.id[w]) {
             out[w] = n;
         }
     }
@@ -154,12 +180,12 @@ fn pass<V: Vector, K: Kernel>(
                     return None;
                 }
                 // (g − a_w) of Eq. 27: a_w non-zero on turning walls only
-                let p = match model.accel_by_id.get(cache.id[w] as usize) {
-                    Some(&a) => e.value(g - a),
+                let p = match model.accel(cache.id[w]) {
+                    Some(a) => e.value(g - a),
                     None => e.value(g),
                 };
                 let v_tilde = sv / sw;
-                let normal = model.normal_by_id.get(cache.id[w] as usize).copied().flatten();
+                let normal = model.normal(cache.id[w]);
                 let ratio = match normal {
                     Some((n, depth)) => {
                         // centroid of the fluid weights: x_w − Σ x_wf W / Σ W
@@ -174,8 +200,7 @@ fn pass<V: Vector, K: Kernel>(
                 // Deviatoric stress: Shepard average (the soil's shear carries into the wall),
                 // with the shear traction on the wall plane capped by the wall friction.
                 let mut stress = ss * (1.0 / sw);
-                let tan_delta =
-                    model.friction_by_id.get(cache.id[w] as usize).copied().unwrap_or(f64::INFINITY);
+                let tan_delta = model.friction(cache.id[w]);
                 if let (Some((n, _)), true) = (normal, tan_delta.is_finite()) {
                     stress = if V::DIM == 3 {
                         cap_wall_shear_3d(stress, p, n.to3(), tan_delta)

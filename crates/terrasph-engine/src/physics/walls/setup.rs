@@ -61,29 +61,31 @@ impl<V: Vector> WallSetup<V> {
         if walls.iter().any(|w| w.no_slip != no_slip) {
             return Err(BuildError::MixedNoSlip);
         }
+        // the tables hold the wall particles only, whose ids follow the bodies'
         let n = scene.particles.len();
-        let mut normal_by_id = vec![None; n];
-        let mut friction_by_id = vec![f64::INFINITY; n];
+        let mut normal_by_wall = Vec::new();
+        let mut friction_by_wall = Vec::new();
         for w in walls {
             if w.normals.len() == w.points.len() {
-                normal_by_id.extend(w.normals.iter().map(|n| Some(*n)));
+                normal_by_wall.extend(w.normals.iter().map(|n| Some(*n)));
             } else {
-                normal_by_id.extend(std::iter::repeat_n(None, w.points.len()));
+                normal_by_wall.extend(std::iter::repeat_n(None, w.points.len()));
             }
             let tan = w.friction_angle.map_or(f64::INFINITY, f64::tan);
-            friction_by_id.extend(std::iter::repeat_n(tan, w.points.len()));
+            friction_by_wall.extend(std::iter::repeat_n(tan, w.points.len()));
         }
         self.particles = Some(WallParticleModel {
             tait: state.materials.iter().find_map(|m| m.eos),
             rho0: fluid.rho0,
             c0: fluid.c0,
             no_slip,
-            normal_by_id,
-            friction_by_id,
+            first_id: n as u64,
+            normal_by_wall,
+            friction_by_wall,
             dx: scene.dx,
             // a_w by id only when a particle wall turns (moving walls are indexed particle walls first)
-            accel_by_id: if scene.wall_motions.iter().any(|m| m.motion.turns() && m.wall < walls.len()) {
-                vec![V::ZERO; n + walls.iter().map(|w| w.points.len()).sum::<usize>()]
+            accel_by_wall: if scene.wall_motions.iter().any(|m| m.motion.turns() && m.wall < walls.len()) {
+                vec![V::ZERO; walls.iter().map(|w| w.points.len()).sum::<usize>()]
             } else {
                 Vec::new()
             },
@@ -151,6 +153,9 @@ impl<V: Vector> WallSetup<V> {
             let fixed = fixed.into_iter().map(|b| b.0).collect::<Vec<_>>();
             let moving = moving.into_iter().filter_map(|(b, m)| m.map(|m| (b, m))).collect::<Vec<_>>();
             state.writes.push(Box::new(move |w: &mut World| {
+                // one rank's share: its own wall particles only
+                let fixed = crate::services::domains::kept(w, fixed, |b| b.position.0);
+                let moving = crate::services::domains::kept(w, moving, |b| b.0.position.0);
                 w.spawn_batch(fixed);
                 w.spawn_batch(moving);
             }));
