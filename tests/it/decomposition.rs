@@ -242,12 +242,12 @@ fn a_saturated_column_on_two_thread_ranks_is_bit_identical_to_one_process() {
 /// Each rank built as its share of the scene (`Scene::build_rank`: only the particles of its
 /// box spawned, so its memory holds its share and not the whole scene) runs as one process,
 /// bit for bit: walls fixed and moving, soil, saturated soil on held particles, a nozzle, the
-/// water–soil interface, 2D and 3D, two to four ranks. Right after the build each rank holds
+/// water–soil interface, a periodic channel, 2D and 3D, two to four ranks. Right after the build each rank holds
 /// only its own particles, together every particle once; and a share decomposed as another
 /// rank is refused.
 #[test]
 fn ranks_that_build_only_their_share_run_as_one_process() {
-    type Scenes2 = [(&'static str, &'static [&'static str], u64, &'static [usize]); 7];
+    type Scenes2 = [(&'static str, &'static [&'static str], u64, &'static [usize]); 8];
     let scenes: Scenes2 = [
         ("dam_break.ron", &["resolution.dx=0.0073", "probes=[]"], 300, &[2, 3, 4]),
         ("dam_break_gate.ron", &[], 300, &[2]),
@@ -256,6 +256,8 @@ fn ranks_that_build_only_their_share_run_as_one_process() {
         ("saturated_column.ron", &[], 200, &[2]),
         ("jet_saturated.ron", &["resolution.dx=0.01"], 400, &[2]),
         ("water_on_sand.ron", &[], 300, &[2]),
+        // periodic along the flow: the share's cut on wrapped positions
+        ("poiseuille.ron", &[], 300, &[2, 3]),
     ];
     for (file, sets, steps, ranks) in scenes {
         let scene =
