@@ -247,7 +247,7 @@ fn a_saturated_column_on_two_thread_ranks_is_bit_identical_to_one_process() {
 /// rank is refused.
 #[test]
 fn ranks_that_build_only_their_share_run_as_one_process() {
-    type Scenes2 = [(&'static str, &'static [&'static str], u64, &'static [usize]); 8];
+    type Scenes2 = [(&'static str, &'static [&'static str], u64, &'static [usize]); 9];
     let scenes: Scenes2 = [
         ("dam_break.ron", &["resolution.dx=0.0073", "probes=[]"], 300, &[2, 3, 4]),
         ("dam_break_gate.ron", &[], 300, &[2]),
@@ -258,6 +258,9 @@ fn ranks_that_build_only_their_share_run_as_one_process() {
         ("water_on_sand.ron", &[], 300, &[2]),
         // periodic along the flow: the share's cut on wrapped positions
         ("poiseuille.ron", &[], 300, &[2, 3]),
+        // the density by summation (a confined flow: no free surface to thin the sums), its
+        // sums refreshed at the ghosts
+        ("poiseuille.ron", &["numerics.density=Summation"], 300, &[2]),
     ];
     for (file, sets, steps, ranks) in scenes {
         let scene =

@@ -150,7 +150,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "T", value_parser = positive_seconds)]
     pub checkpoint_every: Option<f64>,
     /// Over MPI ranks: re-cut the ranks' boxes when the slowest rank's compute time exceeds the
-    /// ranks' mean by more than FRACTION (compared every 4 list rebuilds); `off` keeps the
+    /// ranks' mean by more than FRACTION (compared at the first list rebuild and every 4th); `off` keeps the
     /// first cut. The answers are the same on any cut.
     #[arg(long, value_name = "FRACTION", default_value = "0.1", value_parser = rebalancing)]
     pub rebalance: Rebalancing,
@@ -250,7 +250,7 @@ fn rebalancing(s: &str) -> Result<Rebalancing, String> {
 }
 
 impl Rebalancing {
-    /// The engine's setting: the threshold, compared every 4 rebuilds.
+    /// The engine's setting: the threshold, compared at the first rebuild and every 4th.
     pub fn setting(self) -> Option<terrasph_engine::services::halo::Rebalance> {
         self.0.map(|threshold| terrasph_engine::services::halo::Rebalance { threshold, every: 4 })
     }

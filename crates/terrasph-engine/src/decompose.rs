@@ -54,8 +54,9 @@ impl<V: Vector> Simulation<V> {
     /// bisection, each cut across the longest side of its particles' box with about as many
     /// particles each side as ranks ([`Domains::by_count`]): two ranks get two slabs, four in
     /// 2D blocks (the dam break's tank: across x, then one half across y). This rank keeps the particles of its box, and from the first step holds
-    /// ghosts of the others' within as many list supports of it as the scene chains neighbour
-    /// passes ([`crate::ground::halo_depth`]). Each owned particle's state is then meant to evolve
+    /// ghosts of the others' within one list support of it and one more for each chained
+    /// neighbour pass the ghosts compute themselves ([`crate::ground::halo_depth`]; the passes
+    /// whose results are sent to the ghosts after the pass need none). Each owned particle's state is then meant to evolve
     /// bit for bit as in one process (so it does in the scenes of `tests/it/decomposition.rs`);
     /// the energy budget's sums, added rank by rank, differ in the last digits. Call before
     /// the first step (or right after [`Simulation::restore`]: [`Simulation::decompose_into`])
@@ -211,7 +212,7 @@ impl<V: Vector> Simulation<V> {
         q.as_mut().map_or(0, |q| q.iter(&self.world).count())
     }
 
-    /// Re-cut the boxes by measured cost (`None`: never): at every `every`-th list rebuild
+    /// Re-cut the boxes by measured cost (`None`: never): at the first list rebuild and every `every`-th
     /// the ranks compare their compute times since the last check, and when the slowest
     /// exceeds the mean by more than `threshold` the cuts move so that each box holds about
     /// as much cost (services::halo). The answers do not change: they are one process's on

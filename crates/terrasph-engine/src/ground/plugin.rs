@@ -19,7 +19,7 @@ pub trait SphPlugin<V: Vector>: Send + Sync {
     /// (`services::halo_record::add_halo_field`, also for each checkpoint field it registers),
     /// its passes read particles only through the cache's neighbour list, within one support,
     /// and each of its passes whose per-particle result a later pass reads at a neighbour is
-    /// recorded (`ground::halo_depth::add_level`), so the halo is deep enough. Default `false`: a decomposed run refuses the scene, naming the plugin.
+    /// recorded (`ground::halo_depth::add_level`, or `add_refreshed_level` with a refresh of the ghosts after the pass), so the halo is deep enough. Default `false`: a decomposed run refuses the scene, naming the plugin.
     fn supports_ranks(&self) -> bool {
         false
     }

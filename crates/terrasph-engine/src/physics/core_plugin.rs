@@ -34,8 +34,15 @@ impl<V: Vector> SphPlugin<V> for CorePlugin {
         schedule.add_systems(cache::build_cache::<V>.in_set(SphSet::Neighbours));
         if world.resource::<SimConfig<V>>().density == DensityMode::Summation {
             schedule.add_systems(crate::physics::density::summation_density::<V>.in_set(SphSet::Density));
-            // the pressures every later pass reads come from the summed densities
-            crate::ground::halo_depth::add_level(world, "density summation");
+            // the pressures every later pass reads come from the summed densities: over ranks,
+            // the ghosts get their owners' right after the sum
+            schedule.add_systems(
+                crate::physics::density::refresh_summed_rows::<V>
+                    .run_if(resource_exists::<crate::services::halo::Halo<V>>)
+                    .after(crate::physics::density::summation_density::<V>)
+                    .in_set(SphSet::Density),
+            );
+            crate::ground::halo_depth::add_refreshed_level(world, "density summation");
         }
         schedule.add_systems(pair_forces::pair_forces::<V>.in_set(ForcesSet::Pairs));
         schedule.add_systems(cache::write_back::<V>.in_set(ForcesSet::WriteBack));

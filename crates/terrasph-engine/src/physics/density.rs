@@ -14,6 +14,19 @@ pub fn summation_density<V: Vector>(mut cache: ResMut<ParticleCache<V>>, config:
     with_kernel!(config.kernel, config.h, V::DIM, |k| pass(&mut cache, k))
 }
 
+/// System (`Density`, after [`summation_density`]; a decomposed run only): the ghosts get
+/// their owners' summed density (`services::halo::refresh_rows`), so the pressures the later
+/// passes read at a ghost are one process's, and the halo needs no support for the sum. Reads
+/// and writes the cache `rho` of the non-boundary rows.
+pub fn refresh_summed_rows<V: Vector>(world: &mut World) {
+    let values = crate::services::halo::RowValues::<V> {
+        per_row: 1,
+        read: |c, i, out| out.push(c.rho[i]),
+        write: |c, i, v| c.rho[i] = v[0],
+    };
+    crate::services::halo::refresh_rows(world, values, &|c, i| !c.materials[c.mat[i] as usize].boundary);
+}
+
 fn pass<V: Vector, K: Kernel>(cache: &mut ParticleCache<V>, kernel: K) {
     let ParticleCache { pos, mass, rho, materials, grid, neighbours, mat, .. } = cache;
     let neighbours = &*neighbours;

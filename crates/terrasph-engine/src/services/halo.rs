@@ -107,8 +107,8 @@ pub struct Rebalance {
     /// Re-cut when the slowest rank's compute time exceeds the ranks' mean by more than this
     /// fraction (the MPI issue's 10 %: 0.1).
     pub threshold: f64,
-    /// Compare the ranks' compute times at every this many list rebuilds (the time between
-    /// two checks is what is compared).
+    /// Compare the ranks' compute times at the first list rebuild and at every this many (the
+    /// time between two checks is what is compared).
     pub every: u64,
 }
 
@@ -360,7 +360,7 @@ fn comm_clock(world: &World) -> f64 {
     world.get_resource::<crate::ground::comm::CommClock>().map_or(0.0, |c| c.0.seconds())
 }
 
-/// At every [`Rebalance::every`]-th rebuild (before it migrates): the ranks compare their
+/// At the first rebuild and every [`Rebalance::every`]-th (before it migrates): the ranks compare their
 /// compute times since the last check, and when the slowest exceeds the mean by more than
 /// [`Rebalance::threshold`], every rank moves the same cuts: the rank's compute time is shared
 /// among the particles it computed, its own and its ghosts, in proportion to their work by the
@@ -376,7 +376,9 @@ fn recut_by_cost<V: Vector>(world: &mut World, comm: &Timed) {
         (h.rebalance, h.rebuilds, h.compute_seconds - h.checked_at)
     };
     let Some(rb) = rebalance else { return };
-    if rebuilds == 0 || rebuilds % rb.every.max(1) != 0 {
+    // the first check right after the first list window (the count cut's imbalance shows
+    // there), then at every `every`-th rebuild
+    if rebuilds == 0 || (rebuilds != 1 && rebuilds % rb.every.max(1) != 0) {
         return;
     }
     let mine = owned::<V>(world);
@@ -588,6 +590,73 @@ fn refresh_ghosts<V: Vector>(world: &mut World, comm: &Timed) -> u64 {
     h.ghosts = ghosts;
     h.records_sent += records;
     bytes
+}
+
+/// What a neighbour pass wrote at a cache row, for [`refresh_rows`]: `per_row` values, read
+/// from an owner's row and written into a ghost's.
+#[derive(Clone, Copy, Debug)]
+pub struct RowValues<V: Vector> {
+    /// Values per row.
+    pub per_row: usize,
+    /// Appends the row's `per_row` values.
+    pub read: fn(&ParticleCache<V>, usize, &mut Vec<f64>),
+    /// Writes the row's values.
+    pub write: fn(&mut ParticleCache<V>, usize, &[f64]),
+}
+
+/// After a chained neighbour pass of a decomposed run (recorded with
+/// `halo_depth::add_refreshed_level`): every rank sends what the pass wrote at the owned
+/// particles it gave each rank as ghosts at the last rebuild (in the order sent), and writes
+/// what it receives into its ghosts' rows, so that a later pass reads at a ghost its owner's
+/// value, computed from the whole neighbourhood, and the halo needs no support for the pass.
+/// Only the rows where `rows` holds are sent (the rows the pass writes, told by what the
+/// particle is, so that owner and ghost agree). Nothing in one process. Reads and writes the
+/// cache's rows through `values`; counts its bytes and time in the [`Halo`]'s.
+pub fn refresh_rows<V: Vector>(
+    world: &mut World,
+    values: RowValues<V>,
+    rows: &dyn Fn(&ParticleCache<V>, usize) -> bool,
+) {
+    let Some(h) = world.get_resource::<Halo<V>>() else { return };
+    let start = std::time::Instant::now();
+    let comm = Timed { comm: world.resource::<Comm>().clone(), seconds: std::cell::Cell::new(0.0) };
+    let cache = world.resource::<ParticleCache<V>>();
+    let mut row = Vec::with_capacity(values.per_row);
+    let sends: Vec<Vec<u8>> = h
+        .sent
+        .iter()
+        .map(|es| {
+            let mut bytes = Vec::with_capacity(es.len() * values.per_row * 8);
+            for i in es.iter().map(|&e| cache.index_of(e)).filter(|&i| rows(cache, i)) {
+                row.clear();
+                (values.read)(cache, i, &mut row);
+                debug_assert_eq!(row.len(), values.per_row);
+                bytes.extend(row.iter().flat_map(|v| v.to_le_bytes()));
+            }
+            bytes
+        })
+        .collect();
+    let sent: u64 = sends.iter().map(|b| b.len() as u64).sum();
+    let received = comm.exchange(sends);
+    let ghosts = std::mem::take(&mut world.resource_mut::<Halo<V>>().ghosts);
+    {
+        let mut cache = world.resource_mut::<ParticleCache<V>>();
+        for (from, bytes) in received.iter().enumerate() {
+            let got: Vec<f64> =
+                bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+            let rows: Vec<usize> =
+                ghosts[from].iter().map(|&e| cache.index_of(e)).filter(|&i| rows(&cache, i)).collect();
+            assert_eq!(got.len(), rows.len() * values.per_row, "a refresh holds each ghost's row");
+            for (&i, vals) in rows.iter().zip(got.chunks_exact(values.per_row.max(1))) {
+                (values.write)(&mut cache, i, vals);
+            }
+        }
+    }
+    let mut h = world.resource_mut::<Halo<V>>();
+    h.ghosts = ghosts;
+    h.bytes_sent += sent;
+    h.seconds += start.elapsed().as_secs_f64();
+    h.comm_seconds += comm.seconds.get();
 }
 
 /// System (`Neighbours`, after `build_cache`): marks the cache's ghost rows

@@ -62,8 +62,15 @@ impl<V: Vector> SphPlugin<V> for WallPlugin<V> {
             world.insert_resource(WallNormals::<V>::default());
             world.insert_resource(crate::ground::boundary_rows::BoundaryFluidRows::default());
             schedule.add_systems(particles::extrapolate_wall_state::<V>.in_set(StressSet::Boundary));
-            // the fluid's passes read the wall particles' extrapolated pressure and velocity
-            crate::ground::halo_depth::add_level(world, "wall extrapolation");
+            // the fluid's passes read the wall particles' extrapolated pressure and velocity:
+            // over ranks, the ghosts get their owners' right after the pass
+            schedule.add_systems(
+                particles::refresh_extrapolated_rows::<V>
+                    .run_if(resource_exists::<crate::services::halo::Halo<V>>)
+                    .after(particles::extrapolate_wall_state::<V>)
+                    .in_set(StressSet::Boundary),
+            );
+            crate::ground::halo_depth::add_refreshed_level(world, "wall extrapolation");
         }
         if world.get_resource::<RepulsiveWalls<V>>().is_some_and(|w| !w.segments.is_empty()) {
             schedule.add_systems(repulsive::repulsive_walls::<V>.in_set(ExtraForcesSet::Walls));

@@ -102,6 +102,40 @@ pub fn extrapolate_wall_state<V: Vector>(
     wall_normals(&cache, &model, &mut normals.n);
 }
 
+/// System (`Stress/Boundary`, after [`extrapolate_wall_state`]; a decomposed run only): the
+/// ghost wall particles get their owners' extrapolated pressure, density, `vel_visc` and stress
+/// (`services::halo::refresh_rows`), so the fluid's passes read at a ghost wall particle what
+/// one process computes, and the halo needs no support for the extrapolation. Reads and
+/// writes those cache columns of the wall rows.
+pub fn refresh_extrapolated_rows<V: Vector>(world: &mut World) {
+    let values = crate::services::halo::RowValues::<V> {
+        per_row: 2 + V::DIM + 6,
+        read: |c, i, out| {
+            out.extend([c.p[i], c.rho[i]]);
+            out.extend((0..V::DIM).map(|a| c.vel_visc[i].get(a)));
+            out.extend(tensor_values(&c.stress[i]));
+        },
+        write: |c, i, v| {
+            (c.p[i], c.rho[i]) = (v[0], v[1]);
+            for a in 0..V::DIM {
+                c.vel_visc[i].set(a, v[2 + a]);
+            }
+            c.stress[i] = tensor_of(&v[2 + V::DIM..]);
+        },
+    };
+    crate::services::halo::refresh_rows(world, values, &|c, i| c.materials[c.mat[i] as usize].boundary);
+}
+
+/// The six components of `s`, in the order [`tensor_of`] reads them.
+pub fn tensor_values(s: &SymTensor) -> [f64; 6] {
+    [s.xx, s.yy, s.zz, s.xy, s.yz, s.xz]
+}
+
+/// The tensor of [`tensor_values`]'s six components.
+pub fn tensor_of(v: &[f64]) -> SymTensor {
+    SymTensor { xx: v[0], yy: v[1], zz: v[2], xy: v[3], yz: v[4], xz: v[5] }
+}
+
 /// Fill `out` with the unit normal of every wall particle of `cache` (zero elsewhere).
 pub fn wall_normals<V: Vector>(cache: &ParticleCache<V>, model: &WallParticleModel<V>, out: &mut Vec<V>) {
     out.clear();

@@ -86,8 +86,15 @@ impl<V: Vector> SphPlugin<V> for WaterPlugin {
         schedule.add_systems(state::water_state::<V>.in_set(StressSet::State));
         if world.resource::<WaterMaterials>().needs_stress_pass() {
             schedule.add_systems(viscous::newtonian_stress::<V>.in_set(StressSet::Rates));
-            // the pair pass reads the neighbours' viscous stress
-            crate::ground::halo_depth::add_level(world, "viscous stress");
+            // the pair pass reads the neighbours' viscous stress: over ranks, the ghosts get
+            // their owners' right after the pass
+            schedule.add_systems(
+                viscous::refresh_viscous_rows::<V>
+                    .run_if(resource_exists::<crate::services::halo::Halo<V>>)
+                    .after(viscous::newtonian_stress::<V>)
+                    .in_set(StressSet::Rates),
+            );
+            crate::ground::halo_depth::add_refreshed_level(world, "viscous stress");
             // Walls extrapolate last step's viscous stress: it must persist in `Stress`.
             world.resource_mut::<crate::ground::cache::ParticleCache<V>>().carry_stress = true;
         }

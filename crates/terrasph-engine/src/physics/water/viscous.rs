@@ -27,6 +27,25 @@ pub fn newtonian_stress<V: Vector>(
     with_kernel!(config.kernel, config.h, V::DIM, |k| pass(&mut cache, &water, rows.as_deref(), k))
 }
 
+/// System (`Stress/Rates`, after [`newtonian_stress`]; a decomposed run only): the ghost water
+/// and wall particles get their owners' viscous stress (`services::halo::refresh_rows`), so
+/// the pair pass reads at a ghost what one process computes, and the halo needs no support for
+/// this pass. Reads [`WaterMaterials`]; reads and writes the cache `stress` of those rows.
+pub fn refresh_viscous_rows<V: Vector>(world: &mut World) {
+    let water: Vec<bool> =
+        world.resource::<WaterMaterials>().by_material.iter().map(Option::is_some).collect();
+    let values = crate::services::halo::RowValues::<V> {
+        per_row: 6,
+        read: |c, i, out| out.extend(crate::physics::walls::particles::tensor_values(&c.stress[i])),
+        write: |c, i, v| c.stress[i] = crate::physics::walls::particles::tensor_of(v),
+    };
+    let rows = |c: &ParticleCache<V>, i: usize| {
+        let m = c.mat[i] as usize;
+        c.materials[m].boundary || water.get(m).copied().unwrap_or(false)
+    };
+    crate::services::halo::refresh_rows(world, values, &rows);
+}
+
 fn pass<V: Vector, K: Kernel>(
     cache: &mut ParticleCache<V>,
     water: &WaterMaterials,
