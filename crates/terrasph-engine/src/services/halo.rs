@@ -617,43 +617,61 @@ pub fn refresh_rows<V: Vector>(
     values: RowValues<V>,
     rows: &dyn Fn(&ParticleCache<V>, usize) -> bool,
 ) {
+    let read = |w: &World, at: &[usize], out: &mut Vec<f64>| {
+        let cache = w.resource::<ParticleCache<V>>();
+        let mut row = Vec::with_capacity(values.per_row);
+        for &i in at {
+            row.clear();
+            (values.read)(cache, i, &mut row);
+            debug_assert_eq!(row.len(), values.per_row);
+            out.extend_from_slice(&row);
+        }
+    };
+    let mut write = |w: &mut World, at: &[usize], got: &[f64]| {
+        let mut cache = w.resource_mut::<ParticleCache<V>>();
+        for (&i, vals) in at.iter().zip(got.chunks_exact(values.per_row.max(1))) {
+            (values.write)(&mut cache, i, vals);
+        }
+    };
+    refresh_values::<V>(world, values.per_row, rows, &read, &mut write);
+}
+
+/// [`refresh_rows`] for values a pass keeps outside the cache (a resource by cache row):
+/// `read` appends the `per_row` values of the given rows, `write` writes them.
+pub fn refresh_values<V: Vector>(
+    world: &mut World,
+    per_row: usize,
+    rows: &dyn Fn(&ParticleCache<V>, usize) -> bool,
+    read: &dyn Fn(&World, &[usize], &mut Vec<f64>),
+    write: &mut dyn FnMut(&mut World, &[usize], &[f64]),
+) {
     let Some(h) = world.get_resource::<Halo<V>>() else { return };
     let start = std::time::Instant::now();
     let comm = Timed { comm: world.resource::<Comm>().clone(), seconds: std::cell::Cell::new(0.0) };
     let cache = world.resource::<ParticleCache<V>>();
-    let mut row = Vec::with_capacity(values.per_row);
-    let sends: Vec<Vec<u8>> = h
-        .sent
+    let rows_of = |es: &[Entity]| -> Vec<usize> {
+        es.iter().map(|&e| cache.index_of(e)).filter(|&i| rows(cache, i)).collect()
+    };
+    let sent_rows: Vec<Vec<usize>> = h.sent.iter().map(|es| rows_of(es)).collect();
+    let ghost_rows: Vec<Vec<usize>> = h.ghosts.iter().map(|es| rows_of(es)).collect();
+    let sends: Vec<Vec<u8>> = sent_rows
         .iter()
-        .map(|es| {
-            let mut bytes = Vec::with_capacity(es.len() * values.per_row * 8);
-            for i in es.iter().map(|&e| cache.index_of(e)).filter(|&i| rows(cache, i)) {
-                row.clear();
-                (values.read)(cache, i, &mut row);
-                debug_assert_eq!(row.len(), values.per_row);
-                bytes.extend(row.iter().flat_map(|v| v.to_le_bytes()));
-            }
-            bytes
+        .map(|at| {
+            let mut vals = Vec::with_capacity(at.len() * per_row);
+            read(world, at, &mut vals);
+            debug_assert_eq!(vals.len(), at.len() * per_row);
+            vals.iter().flat_map(|v| v.to_le_bytes()).collect()
         })
         .collect();
     let sent: u64 = sends.iter().map(|b| b.len() as u64).sum();
     let received = comm.exchange(sends);
-    let ghosts = std::mem::take(&mut world.resource_mut::<Halo<V>>().ghosts);
-    {
-        let mut cache = world.resource_mut::<ParticleCache<V>>();
-        for (from, bytes) in received.iter().enumerate() {
-            let got: Vec<f64> =
-                bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
-            let rows: Vec<usize> =
-                ghosts[from].iter().map(|&e| cache.index_of(e)).filter(|&i| rows(&cache, i)).collect();
-            assert_eq!(got.len(), rows.len() * values.per_row, "a refresh holds each ghost's row");
-            for (&i, vals) in rows.iter().zip(got.chunks_exact(values.per_row.max(1))) {
-                (values.write)(&mut cache, i, vals);
-            }
-        }
+    for (at, bytes) in ghost_rows.iter().zip(&received) {
+        let got: Vec<f64> =
+            bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+        assert_eq!(got.len(), at.len() * per_row, "a refresh holds each ghost's row");
+        write(world, at, &got);
     }
     let mut h = world.resource_mut::<Halo<V>>();
-    h.ghosts = ghosts;
     h.bytes_sent += sent;
     h.seconds += start.elapsed().as_secs_f64();
     h.comm_seconds += comm.seconds.get();

@@ -114,8 +114,15 @@ impl<V: Vector> SphPlugin<V> for SoilPlugin {
             world.get_resource_or_insert_with(switch::ViscositySwitchFactors::default);
             schedule
                 .add_systems(switch::soil_switch::<V>.after(rates::soil_rates::<V>).in_set(StressSet::Rates));
-            // the pair pass reads the neighbours' limiter, from their velocity gradients
-            crate::ground::halo_depth::add_level(world, "soil velocity gradient");
+            // the pair pass reads the neighbours' limiter, from their velocity gradients: over
+            // ranks, the ghosts get their owners' right after the pass
+            schedule.add_systems(
+                switch::refresh_switch_rows::<V>
+                    .run_if(resource_exists::<crate::services::halo::Halo<V>>)
+                    .after(switch::soil_switch::<V>)
+                    .in_set(StressSet::Rates),
+            );
+            crate::ground::halo_depth::add_refreshed_level(world, "soil velocity gradient");
         }
         add_soil_frame_fields::<V>(world);
         // the plastic strain goes with a particle to the ranks that hold it (services::halo)

@@ -24,6 +24,25 @@ pub struct ViscositySwitchFactors {
     pub f: Vec<f64>,
 }
 
+/// System (`Stress/Rates`, after [`soil_switch`]; a decomposed run only): the ghosts get their
+/// owners' limiter f (`services::halo::refresh_values`), so the pair pass reads at a ghost what
+/// one process computes, and the halo needs no support for the limiter's velocity gradients.
+/// Reads and writes [`ViscositySwitchFactors`] (every row: f = 1 wherever no switch acts, on
+/// the owner as on the ghost).
+pub fn refresh_switch_rows<V: Vector>(world: &mut World) {
+    let read = |w: &World, at: &[usize], out: &mut Vec<f64>| {
+        let f = &w.resource::<ViscositySwitchFactors>().f;
+        out.extend(at.iter().map(|&i| f[i]));
+    };
+    let mut write = |w: &mut World, at: &[usize], got: &[f64]| {
+        let f = &mut w.resource_mut::<ViscositySwitchFactors>().f;
+        for (&i, &v) in at.iter().zip(got) {
+            f[i] = v;
+        }
+    };
+    crate::services::halo::refresh_values::<V>(world, 1, &|_, _| true, &read, &mut write);
+}
+
 /// System (`Stress/Rates`, after `soil_rates`): for each soil particle whose material has
 /// [`ViscositySwitch::Balsara`], the shear limiter
 /// f_i = (|∇·v| + ε_B c_i/h) / (|∇·v| + |∇×v| + ε_B c_i/h) (`artificial_viscosity::balsara`),
