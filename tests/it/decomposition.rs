@@ -834,8 +834,9 @@ fn moving_walls_on_two_thread_ranks_are_bit_identical_to_one_process() {
     }
 }
 
-/// Water on an impermeable sand bed and a submerged slope: the water–soil interface's pair
-/// pass (the soil side at the water's pressure extrapolated to it) over two ranks.
+/// Water on an impermeable sand bed, still water over a clay layer and a submerged slope: the
+/// water–soil interface's pair pass (the soil side at the water's pressure extrapolated to
+/// it) over two ranks.
 #[test]
 fn the_water_soil_interface_on_two_thread_ranks_is_bit_identical_to_one_process() {
     for (file, steps) in [("water_on_sand.ron", 600), ("submerged_slope.ron", 300)] {
@@ -845,6 +846,13 @@ fn the_water_soil_interface_on_two_thread_ranks_is_bit_identical_to_one_process(
         let rel = same_as_one_process(&format!("{file}, 2 ranks"), &one, &split);
         assert!(rel < 1e-12, "{file}: energy budget {rel:e} of its total");
     }
+    // water over the whole layer, so the interface crosses the cut (its extrapolated pressure
+    // sent to the ghosts: a halo of one support)
+    let build = || crate::interface::still_water_on_soil(0.02, 1.0, 0.6);
+    let one = run(build, 0, 300);
+    let split = run(build, 2, 300);
+    let rel = same_as_one_process("still water on a clay layer, 2 ranks", &one, &split);
+    assert!(rel < 1e-12, "still water on clay: energy budget {rel:e} of its total");
 }
 
 /// Re-cutting the boxes by measured cost moves particles between ranks and changes no

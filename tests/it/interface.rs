@@ -81,7 +81,7 @@ fn still_water_scene(
 }
 
 /// [`still_water_text`] with repulsive walls, `width` wide, built.
-fn still_water_on_soil(dx: f64, end: f64, width: f64) -> Simulation<DVec2> {
+pub fn still_water_on_soil(dx: f64, end: f64, width: f64) -> Simulation<DVec2> {
     let text = still_water_text(dx, end, "Repulsive()", width);
     let s = sc::load_str(&text, "still_water_on_soil", &[]).unwrap_or_else(|e| panic!("{e}"));
     scene_from_scenario(&s).unwrap().build().unwrap()

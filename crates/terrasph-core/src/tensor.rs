@@ -96,6 +96,10 @@ impl SymTensor {
     pub fn to_array(&self) -> [f64; 6] {
         [self.xx, self.yy, self.zz, self.xy, self.yz, self.xz]
     }
+    /// The tensor of [`SymTensor::to_array`]'s components (the first six of `v`).
+    pub fn from_array(v: &[f64]) -> Self {
+        SymTensor { xx: v[0], yy: v[1], zz: v[2], xy: v[3], yz: v[4], xz: v[5] }
+    }
     /// True when all components are finite.
     pub fn is_finite(&self) -> bool {
         self.to_array().iter().all(|v| v.is_finite())

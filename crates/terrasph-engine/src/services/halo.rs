@@ -677,6 +677,30 @@ pub fn refresh_values<V: Vector>(
     h.comm_seconds += comm.seconds.get();
 }
 
+/// [`refresh_values`] of one value a row kept in the resource `R`: `get` and `get_mut` give
+/// its column by cache row.
+pub fn refresh_resource_column<V: Vector, R>(
+    world: &mut World,
+    rows: &dyn Fn(&ParticleCache<V>, usize) -> bool,
+    get: fn(&R) -> &[f64],
+    get_mut: fn(&mut R) -> &mut [f64],
+) where
+    R: Resource + bevy_ecs::component::Component<Mutability = bevy_ecs::component::Mutable>,
+{
+    let read = |w: &World, at: &[usize], out: &mut Vec<f64>| {
+        let column = get(w.resource::<R>());
+        out.extend(at.iter().map(|&i| column[i]));
+    };
+    let mut write = |w: &mut World, at: &[usize], got: &[f64]| {
+        let mut r = w.resource_mut::<R>();
+        let column = get_mut(&mut r);
+        for (&i, &v) in at.iter().zip(got) {
+            column[i] = v;
+        }
+    };
+    refresh_values::<V>(world, 1, rows, &read, &mut write);
+}
+
 /// System (`Neighbours`, after `build_cache`): marks the cache's ghost rows
 /// ([`ParticleCache::ghost`]), which the time step and the wall checks skip. Reads the
 /// [`Ghost`] markers; writes the cache's `ghost` column.

@@ -56,8 +56,21 @@ impl<V: Vector> SphPlugin<V> for InterfacePlugin {
     }
     fn build(&self, world: &mut World, schedule: &mut Schedule) {
         world.insert_resource(self.materials.clone());
-        schedule.add_systems(pass::interface_forces::<V>.in_set(ExtraForcesSet::Interface));
-        // a water particle's pair term reads its soil neighbours' extrapolated pressure
-        crate::ground::halo_depth::add_level(world, "interface pressure");
+        world.get_resource_or_insert_with(pass::InterfacePressure::default);
+        schedule.add_systems(
+            (pass::interface_pressure::<V>, pass::interface_forces::<V>)
+                .chain()
+                .in_set(ExtraForcesSet::Interface),
+        );
+        // a water particle's pair term reads its soil neighbours' extrapolated pressure: over
+        // ranks, the ghosts get their owners' between the two passes
+        schedule.add_systems(
+            pass::refresh_interface_rows::<V>
+                .run_if(resource_exists::<crate::services::halo::Halo<V>>)
+                .after(pass::interface_pressure::<V>)
+                .before(pass::interface_forces::<V>)
+                .in_set(ExtraForcesSet::Interface),
+        );
+        crate::ground::halo_depth::add_refreshed_level(world, "interface pressure");
     }
 }

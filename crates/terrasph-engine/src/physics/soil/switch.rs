@@ -30,17 +30,12 @@ pub struct ViscositySwitchFactors {
 /// Reads and writes [`ViscositySwitchFactors`] (every row: f = 1 wherever no switch acts, on
 /// the owner as on the ghost).
 pub fn refresh_switch_rows<V: Vector>(world: &mut World) {
-    let read = |w: &World, at: &[usize], out: &mut Vec<f64>| {
-        let f = &w.resource::<ViscositySwitchFactors>().f;
-        out.extend(at.iter().map(|&i| f[i]));
-    };
-    let mut write = |w: &mut World, at: &[usize], got: &[f64]| {
-        let f = &mut w.resource_mut::<ViscositySwitchFactors>().f;
-        for (&i, &v) in at.iter().zip(got) {
-            f[i] = v;
-        }
-    };
-    crate::services::halo::refresh_values::<V>(world, 1, &|_, _| true, &read, &mut write);
+    crate::services::halo::refresh_resource_column::<V, ViscositySwitchFactors>(
+        world,
+        &|_, _| true,
+        |r| &r.f,
+        |r| &mut r.f,
+    );
 }
 
 /// System (`Stress/Rates`, after `soil_rates`): for each soil particle whose material has

@@ -113,27 +113,17 @@ pub fn refresh_extrapolated_rows<V: Vector>(world: &mut World) {
         read: |c, i, out| {
             out.extend([c.p[i], c.rho[i]]);
             out.extend((0..V::DIM).map(|a| c.vel_visc[i].get(a)));
-            out.extend(tensor_values(&c.stress[i]));
+            out.extend(c.stress[i].to_array());
         },
         write: |c, i, v| {
             (c.p[i], c.rho[i]) = (v[0], v[1]);
             for a in 0..V::DIM {
                 c.vel_visc[i].set(a, v[2 + a]);
             }
-            c.stress[i] = tensor_of(&v[2 + V::DIM..]);
+            c.stress[i] = SymTensor::from_array(&v[2 + V::DIM..]);
         },
     };
     crate::services::halo::refresh_rows(world, values, &|c, i| c.materials[c.mat[i] as usize].boundary);
-}
-
-/// The six components of `s`, in the order [`tensor_of`] reads them.
-pub fn tensor_values(s: &SymTensor) -> [f64; 6] {
-    [s.xx, s.yy, s.zz, s.xy, s.yz, s.xz]
-}
-
-/// The tensor of [`tensor_values`]'s six components.
-pub fn tensor_of(v: &[f64]) -> SymTensor {
-    SymTensor { xx: v[0], yy: v[1], zz: v[2], xy: v[3], yz: v[4], xz: v[5] }
 }
 
 /// Fill `out` with the unit normal of every wall particle of `cache` (zero elsewhere).

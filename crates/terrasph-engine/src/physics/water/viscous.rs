@@ -36,8 +36,8 @@ pub fn refresh_viscous_rows<V: Vector>(world: &mut World) {
         world.resource::<WaterMaterials>().by_material.iter().map(Option::is_some).collect();
     let values = crate::services::halo::RowValues::<V> {
         per_row: 6,
-        read: |c, i, out| out.extend(crate::physics::walls::particles::tensor_values(&c.stress[i])),
-        write: |c, i, v| c.stress[i] = crate::physics::walls::particles::tensor_of(v),
+        read: |c, i, out| out.extend(c.stress[i].to_array()),
+        write: |c, i, v| c.stress[i] = SymTensor::from_array(v),
     };
     let rows = |c: &ParticleCache<V>, i: usize| {
         let m = c.mat[i] as usize;
