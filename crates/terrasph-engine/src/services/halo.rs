@@ -7,12 +7,14 @@
 //! **Same answers as one process.** The cache sorts by (cell, particle id) on a grid with the
 //! same origin on every rank, and each owned particle's neighbour list holds the same
 //! particles in the same order as in one process, so its sums are the same bit for bit. A
-//! ghost's own sums are complete only if its neighbours are all present: with a halo as many
-//! list supports deep as the scene chains neighbour passes in one evaluation
-//! ([`crate::ground::halo_depth`]: the last pass, plus the walls' extrapolation, the Newtonian
-//! strain rate, the density summation, the soil's limiter, the pore-pressure fit or the
-//! interface's pressure where the scene has them), the values of every ghost an owned particle
-//! reads are exact, and one exchange of the whole particle state per evaluation suffices. The ghosts and the particles that cross a
+//! ghost's own sums are complete only if its neighbours are all present. So a pass whose
+//! per-particle result a later pass reads at a neighbour is either refreshed at the ghosts
+//! right after it ([`refresh_rows`], [`refresh_values`]: the density summation, the walls'
+//! extrapolation, the Newtonian stress, the soil's limiter, the interface's pressure) or
+//! computed by the ghosts themselves with the halo one list support deeper for it (the
+//! pore-pressure fit; [`crate::ground::halo_depth`]); then the values of every ghost an owned
+//! particle reads are exact, with one exchange of the whole particle state per evaluation
+//! and one per refreshed pass. The ghosts and the particles that cross a
 //! box's boundary are exchanged only when the neighbour lists are rebuilt, which all ranks
 //! decide together by the Verlet skin's own test on their owned particles
 //! ([`crate::skin`]); in between, the ghosts keep their table slots, so every rank's skin
